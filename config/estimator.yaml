@@ -1,0 +1,2 @@
+velcro_estimator:
+  ros__parameters: {}

@@ -1,0 +1,1 @@
+"""velcro_controller package."""

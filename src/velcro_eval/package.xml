@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>velcro_eval</name>
+  <version>0.1.0</version>
+  <description>Closed-loop evaluation of the peeling methods (Tables I and II of the paper), benchmarks and reports.</description>
+  <maintainer email="velcro-peeling@example.com">Velcro peeling maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>velcro_estimator</exec_depend>
+  <exec_depend>velcro_controller</exec_depend>
+  <exec_depend>velcro_sim</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>ament_copyright</test_depend>
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

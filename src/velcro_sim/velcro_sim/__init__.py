@@ -1,0 +1,1 @@
+"""velcro_sim package."""
