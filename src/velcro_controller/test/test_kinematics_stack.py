@@ -10,7 +10,7 @@ trajectories that respect their velocity, acceleration and jerk limits.
 import numpy as np
 import pinocchio as pin
 import pytest
-from ruckig import InputParameter, OutputParameter, Result, Ruckig, Trajectory
+from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from velcro_controller.robot_description import find_urdf
 

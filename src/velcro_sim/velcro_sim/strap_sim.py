@@ -1,0 +1,386 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+Ground-truth strap simulator: exact hinge advance on the true surface, slack, noisy sensing.
+
+The strap lies on the scenario's surface C(s) from arc length 0 (its free
+end, held by the gripper) to L = ``strap_length``. The hinge is at arc length
+s_h; the part from 0 to s_h is peeled and, when taut, straight from the hinge
+H = C(s_h) to the tip E, so |E - H| = r = s_h (inextensible strap).
+
+The true state is the paper's eq. (1), X = [h_x, h_y, θ, φ, r], with
+θ = tangent angle of the surface at the hinge (towards the attached part,
+continuous along s) and φ = world angle from the hinge to the tip. φ is kept
+continuous over the whole episode (unwrapped against its previous value), so
+a caller can integrate |dφ| along ``Motion.path`` without 2π jumps;
+``relative_angle()`` gives φ - θ wrapped to (-π, π].
+
+A tip motion moves E; the new hinge is the solution of |E - C(s)| = s for
+s in [s_h, L]. g(s) = |E - C(s)| - s is non-increasing (C is 1-Lipschitz), so:
+g(s_h) <= 0 means no peeling (taut if = 0, slack if < 0); g(L) >= 0 means the
+whole strap comes off; otherwise the root is found with ``scipy.optimize
+.brentq``. This is the exact counterpart, on the true curve, of the paper's
+local constraint eq. (3); it does not use the estimator's model. Peeling is
+irreversible: s_h never decreases.
+
+When the strap comes off, the motion stops at the exact tip position where
+|E - C(L)| = L (found by ``brentq`` along the sub-step), the hinge is at the
+strap's end and ``finished`` is set; later actions are no-ops.
+
+Observations follow eqs. (4)-(6): the tip with N(0, tip_noise_std²) per axis
+and, when taut, the tension (magnitude ``tension`` times 1 + N(0,
+force_noise_rel²), clipped at 0) along the unit vector from the tip to the
+hinge, rotated by N(0, beta_noise_std²); β is the angle of that force, so
+β = φ + π + noise (eq. 5). Slack (or finished): zero force, β = NaN.
+All randomness comes from the injected ``numpy.random.Generator``; each
+``observe()`` draws exactly four normals, taut or not.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Optional
+
+import numpy as np
+from scipy.optimize import brentq
+
+from velcro_sim.scenarios import Scenario
+
+HX, HY, THETA, PHI, R = range(5)
+
+SLACK_TOLERANCE = 1e-9        # m: |E - H| < r - SLACK_TOLERANCE is slack
+ROOT_XTOL = 1e-14             # m: absolute tolerance of the hinge root (brentq)
+_ROOT_RTOL = 4.0 * np.finfo(float).eps
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to (-π, π]."""
+    return math.pi - (math.pi - angle) % (2.0 * math.pi)
+
+
+def _finite(value, name: str) -> float:
+    """Return ``value`` as a float, or raise ValueError when it is not a finite number."""
+    if isinstance(value, bool):
+        raise ValueError(f'{name} must be a finite number, got {value!r}')
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f'{name} must be a finite number, got {value!r}') from None
+    if not math.isfinite(value):
+        raise ValueError(f'{name} must be finite, got {value!r}')
+    return value
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """
+    Simulator noise and discretization (SI units: m, rad, N).
+
+    ``substeps``: sub-steps per action at which the hinge is solved and the
+    true state recorded in ``Motion.path`` (K = substeps, K + 1 rows).
+    """
+
+    beta_noise_std: float = math.radians(1.0)
+    tip_noise_std: float = 0.0005
+    force_noise_rel: float = 0.05
+    tension: float = 5.0
+    substeps: int = 10
+
+    def __post_init__(self) -> None:
+        """Validate: finite and non-negative noise, positive tension, integer substeps >= 1."""
+        for name in ('beta_noise_std', 'tip_noise_std', 'force_noise_rel', 'tension'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+                raise ValueError(f'SimConfig.{name} must be a number, got {value!r}')
+            if not math.isfinite(value) or value < 0.0:
+                raise ValueError(f'SimConfig.{name} must be finite and >= 0, got {value!r}')
+            object.__setattr__(self, name, float(value))
+        if self.tension <= 0.0:
+            raise ValueError(f'SimConfig.tension must be > 0, got {self.tension!r}')
+        substeps = self.substeps
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) \
+                or substeps < 1:
+            raise ValueError(f'SimConfig.substeps must be an integer >= 1, got {substeps!r}')
+        object.__setattr__(self, 'substeps', int(substeps))
+
+
+@dataclass(frozen=True, eq=False)
+class Observation:
+    """One noisy observation, eq. (4): tip (2,) [m], force (2,) [N], β [rad], taut."""
+
+    tip: np.ndarray
+    force: np.ndarray
+    beta: float
+    taut: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """
+    The outcome of one action.
+
+    ``path``: (K + 1, 5) true states [h_x, h_y, θ, φ, r] at the start and
+    after each sub-step (rows after the strap came off repeat the final
+    state); ``peeled``: arc length peeled by the action (m); ``slack``:
+    |E - H| < r - 1e-9 at the end; ``finished``: the whole strap is peeled;
+    ``tips``: (K + 1, 2) true tip positions along the motion.
+    """
+
+    path: np.ndarray
+    peeled: float
+    slack: bool
+    finished: bool
+    tips: Optional[np.ndarray] = None
+
+
+class StrapSim:
+    """The ground-truth strap on a scenario's surface (see the module docstring)."""
+
+    def __init__(self, scenario: Scenario, config: Optional[SimConfig],
+                 rng: np.random.Generator) -> None:
+        """Place the strap: hinge at ``initial_peeled``, peeled part at ``initial_phi``."""
+        if not isinstance(scenario, Scenario):
+            raise TypeError('scenario must be a velcro_sim.scenarios.Scenario')
+        if config is None:
+            config = SimConfig()
+        if not isinstance(config, SimConfig):
+            raise TypeError('config must be a SimConfig or None')
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError('rng must be a numpy.random.Generator')
+        self._scenario = scenario
+        self._config = config
+        self._rng = rng
+        self._surface = scenario.surface()
+        self._length = scenario.strap_length
+        self._s = scenario.initial_peeled
+        self._phi = scenario.initial_phi
+        self._finished = False
+        hx, hy, _ = self._surface.pose(self._s)
+        self._tip = (hx + self._s * math.cos(self._phi), hy + self._s * math.sin(self._phi))
+
+    # --- read-only views -------------------------------------------------------------------
+
+    @property
+    def scenario(self) -> Scenario:
+        """Return the scenario."""
+        return self._scenario
+
+    @property
+    def config(self) -> SimConfig:
+        """Return the simulator configuration."""
+        return self._config
+
+    @property
+    def surface(self):
+        """Return the true surface."""
+        return self._surface
+
+    @property
+    def strap_length(self) -> float:
+        """Return the strap length L (m)."""
+        return self._length
+
+    @property
+    def tip(self) -> np.ndarray:
+        """Return the true tip position E (2,) (m)."""
+        return np.array(self._tip)
+
+    @property
+    def hinge_s(self) -> float:
+        """Return the hinge's arc length s_h (m), equal to the peeled length r."""
+        return self._s
+
+    @property
+    def hinge(self) -> np.ndarray:
+        """Return the true hinge position H = C(s_h) (2,) (m)."""
+        x, y, _ = self._surface.pose(self._s)
+        return np.array([x, y])
+
+    @property
+    def finished(self) -> bool:
+        """Return True once the whole strap is peeled."""
+        return self._finished
+
+    @property
+    def slack(self) -> bool:
+        """Return True when the tip is closer to the hinge than r (zero tension)."""
+        return self._gap() < self._s - SLACK_TOLERANCE
+
+    @property
+    def taut(self) -> bool:
+        """Return True when the strap is attached and its peeled part is taut."""
+        return not self._finished and not self.slack
+
+    def true_state(self) -> np.ndarray:
+        """Return the true state [h_x, h_y, θ, φ, r] (5,), eq. (1)."""
+        x, y, theta = self._surface.pose(self._s)
+        return np.array([x, y, theta, self._phi, self._s])
+
+    def relative_angle(self) -> float:
+        """Return the true φ - θ wrapped to (-π, π] (the forbidden-zone quantity)."""
+        _, _, theta = self._surface.pose(self._s)
+        return wrap_angle(self._phi - theta)
+
+    def true_beta(self) -> float:
+        """Return the noise-free β = φ + π wrapped to (-π, π], eq. (5) without noise."""
+        return wrap_angle(self._phi + math.pi)
+
+    # --- actions -------------------------------------------------------------------------
+
+    def move_tip(self, alpha: float, d: float) -> Motion:
+        """
+        Move the tip by ``d`` >= 0 (m) along world angle ``alpha`` (rad): a peeling action.
+
+        The hinge is solved exactly at each of the K sub-steps; see the module
+        docstring. After the strap is finished this is a no-op.
+        """
+        alpha = _finite(alpha, 'alpha')
+        d = _finite(d, 'd')
+        if d < 0.0:
+            raise ValueError(f'd must be >= 0, got {d!r}')
+        count = self._config.substeps
+        if self._finished:
+            return self._idle_motion()
+        s_start = self._s
+        ex0, ey0 = self._tip
+        ux, uy = math.cos(alpha), math.sin(alpha)
+        path = np.empty((count + 1, 5))
+        tips = np.empty((count + 1, 2))
+        path[0] = self.true_state()
+        tips[0] = self._tip
+        for k in range(1, count + 1):
+            if not self._finished:
+                t = d * k / count
+                tip = (ex0 + t * ux, ey0 + t * uy)
+                if self._g(self._s, tip) > 0.0:
+                    if self._g(self._length, tip) >= 0.0:
+                        tip = self._detach_point(ex0, ey0, ux, uy, d * (k - 1) / count, t)
+                        self._s = self._length
+                        self._finished = True
+                    else:
+                        self._s = max(self._s, self._solve_hinge(tip))
+                self._tip = tip
+                self._update_phi()
+            path[k] = self.true_state()
+            tips[k] = self._tip
+        return Motion(path=path, peeled=self._s - s_start, slack=self.slack,
+                      finished=self._finished, tips=tips)
+
+    def rotate_about_hinge(self, dphi: float) -> Motion:
+        """
+        Rotate the tip about the true hinge by ``dphi`` (rad): the ideal non-peeling action.
+
+        The tip keeps its distance to the hinge (r when taut), so nothing
+        peels (g(s_h) = 0 and g is non-increasing). A slack strap stays slack;
+        see ``retension``. After the strap is finished this is a no-op.
+        """
+        dphi = _finite(dphi, 'dphi')
+        count = self._config.substeps
+        if self._finished:
+            return self._idle_motion()
+        hx, hy, theta = self._surface.pose(self._s)
+        radius = self._gap()
+        phi0 = self._phi
+        fractions = np.arange(count + 1) / count
+        phis = phi0 + dphi * fractions
+        path = np.empty((count + 1, 5))
+        path[:, HX], path[:, HY], path[:, THETA] = hx, hy, theta
+        path[:, PHI], path[:, R] = phis, self._s
+        tips = np.stack([hx + radius * np.cos(phis), hy + radius * np.sin(phis)], axis=-1)
+        self._phi = phi0 + dphi
+        self._tip = (hx + radius * math.cos(self._phi), hy + radius * math.sin(self._phi))
+        tips[-1] = self._tip
+        return Motion(path=path, peeled=0.0, slack=self.slack, finished=False, tips=tips)
+
+    def retension(self) -> Motion:
+        """
+        Move a slack tip straight away from the hinge until taut (|E - H| = r); no peeling.
+
+        A no-op (K + 1 identical rows) when already taut or finished.
+        """
+        count = self._config.substeps
+        if self._finished or not self.slack:
+            return self._idle_motion()
+        hx, hy, theta = self._surface.pose(self._s)
+        gap0 = self._gap()
+        gaps = gap0 + (self._s - gap0) * np.arange(count + 1) / count
+        cos_phi, sin_phi = math.cos(self._phi), math.sin(self._phi)
+        path = np.empty((count + 1, 5))
+        path[:] = (hx, hy, theta, self._phi, self._s)
+        tips = np.stack([hx + gaps * cos_phi, hy + gaps * sin_phi], axis=-1)
+        self._tip = (hx + self._s * cos_phi, hy + self._s * sin_phi)
+        tips[-1] = self._tip
+        return Motion(path=path, peeled=0.0, slack=self.slack, finished=False, tips=tips)
+
+    # --- sensing ---------------------------------------------------------------------------
+
+    def observe(self) -> Observation:
+        """Return a noisy observation, eqs. (4)-(6); zero force and β = NaN when not taut."""
+        cfg = self._config
+        noise = self._rng.normal(0.0, 1.0, 4)
+        tip = np.array(self._tip) + cfg.tip_noise_std * noise[:2]
+        if not self.taut:
+            return Observation(tip=tip, force=np.zeros(2), beta=math.nan, taut=False)
+        hx, hy, _ = self._surface.pose(self._s)
+        direction = math.atan2(hy - self._tip[1], hx - self._tip[0])
+        beta = wrap_angle(direction + cfg.beta_noise_std * noise[3])
+        magnitude = max(0.0, cfg.tension * (1.0 + cfg.force_noise_rel * noise[2]))
+        force = magnitude * np.array([math.cos(beta), math.sin(beta)])
+        return Observation(tip=tip, force=force, beta=beta, taut=True)
+
+    # --- internals -------------------------------------------------------------------------
+
+    def _g(self, s: float, tip) -> float:
+        """Return g(s) = |E - C(s)| - s for the tip E."""
+        x, y, _ = self._surface.pose(s)
+        return math.hypot(tip[0] - x, tip[1] - y) - s
+
+    def _gap(self) -> float:
+        """Return |E - H| (m)."""
+        x, y, _ = self._surface.pose(self._s)
+        return math.hypot(self._tip[0] - x, self._tip[1] - y)
+
+    def _solve_hinge(self, tip) -> float:
+        """Return the root of g in [s_h, L], given g(s_h) > 0 > g(L)."""
+        low = self._s
+        g_low = self._g(low, tip)
+        _, _, theta = self._surface.pose(low)
+        # Near the root g' = -(1 + cos(φ - θ)): a first bracket, widened until it holds.
+        slope = max(1.0 + math.cos(self._phi - theta), 1e-3)
+        step = 2.0 * g_low / slope + 1e-9
+        high = self._length
+        while low + step < self._length:
+            candidate = low + step
+            if self._g(candidate, tip) <= 0.0:
+                high = candidate
+                break
+            low = candidate
+            step *= 4.0
+        return brentq(self._g, low, high, args=(tip,), xtol=ROOT_XTOL, rtol=_ROOT_RTOL)
+
+    def _detach_point(self, ex0: float, ey0: float, ux: float, uy: float,
+                      t_low: float, t_high: float):
+        """Return the tip position along the motion where |E - C(L)| = L (strap comes off)."""
+        end_x, end_y, _ = self._surface.pose(self._length)
+
+        def excess(t: float) -> float:
+            return math.hypot(ex0 + t * ux - end_x, ey0 + t * uy - end_y) - self._length
+
+        if excess(t_low) >= 0.0:
+            t_star = t_low
+        else:
+            t_star = brentq(excess, t_low, t_high, xtol=ROOT_XTOL, rtol=_ROOT_RTOL)
+        return (ex0 + t_star * ux, ey0 + t_star * uy)
+
+    def _update_phi(self) -> None:
+        """Set φ to the direction hinge -> tip, unwrapped against the previous φ."""
+        x, y, _ = self._surface.pose(self._s)
+        dx, dy = self._tip[0] - x, self._tip[1] - y
+        if math.hypot(dx, dy) > 1e-15:
+            self._phi += wrap_angle(math.atan2(dy, dx) - self._phi)
+
+    def _idle_motion(self) -> Motion:
+        """Return a motion that changes nothing (K + 1 identical rows)."""
+        count = self._config.substeps
+        path = np.tile(self.true_state(), (count + 1, 1))
+        tips = np.tile(np.array(self._tip), (count + 1, 1))
+        return Motion(path=path, peeled=0.0, slack=self.slack, finished=self._finished,
+                      tips=tips)
