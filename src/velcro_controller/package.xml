@@ -16,10 +16,9 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
-  <exec_depend>ruckig</exec_depend>
+  <!-- ruckig: Python bindings from PyPI (requirements.txt); no rosdep key ships them. -->
   <exec_depend>example-robot-data</exec_depend>
 
-  <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
