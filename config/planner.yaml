@@ -3,13 +3,17 @@
 velcro_controller:
   ros__parameters:
     step_length: 0.01                # d of the peeling action (Algorithm 1: 1 cm)
-    peel_offset_deg: 45.0            # alpha - theta of the peeling action
-    explore_dphi_deg: -45.0          # delta phi of the exploratory action
+    peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1)
+    explore_dphi_deg: -45.0          # delta phi of the exploratory action (Algorithm 1)
     reorient_tolerance_deg: 0.5      # reorient when |phi - theta - 90 deg| exceeds this
+    full_obs_tolerance: 1.0e-9       # the same for the Full-Obs baseline (rad)
     forbidden_margin_deg: 5.0        # forbidden zone: phi - theta < 5 deg or > 175 deg
-    guard_enabled: true              # look-ahead guard on the particle spread
-    guard_margin_deg: 10.0           # extra margin the guard keeps from the zone
-    guard_risk: 0.05                 # largest predicted weight fraction allowed in it
-    guard_min_step: 0.0025           # shortest step the guard may command (m)
-    guard_max_explorations: 2        # forced explorations in a row before giving up
     explore_on_divergence: true      # explore when the filter reports divergence
+    # Look-ahead guard (beyond the paper): predict the peel with eq. (3) on the particles.
+    guard_enabled: true
+    guard_margin_deg: 10.0           # extra margin the guard keeps from the zone
+    guard_curvature: 10.0            # assumed max |surface curvature| (1/m) widening eq. (3)
+    guard_max_peel: 0.05             # a particle predicting a larger peel increment is at risk (m)
+    guard_risk: 0.05                 # largest particle fraction at risk allowed for a peel
+    guard_min_step: 0.0005           # shortest step the guard may shorten a peel to (m)
+    guard_max_explorations: 2        # forced explorations in a row before it gives up
