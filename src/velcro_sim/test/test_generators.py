@@ -42,7 +42,8 @@ def test_common_fields_and_tilt_range(shape):
     tilts = []
     for seed in range(N_SEEDS):
         sc = gen.generate(shape, np.random.default_rng(seed))
-        tilts.append(math.degrees(sc.tilt))
+        # The tilt is the tangent angle at the initial hinge (module docstring).
+        tilts.append(math.degrees(sc.surface().tangent_angle(sc.initial_peeled)))
         assert sc.strap_length == pytest.approx(0.60)
         assert sc.initial_peeled == pytest.approx(0.10)
         assert sc.initial_phi == pytest.approx(math.pi / 2)
@@ -91,7 +92,8 @@ def test_sample_parameters_match_build_and_are_deterministic(shape):
     params = gen.sample_parameters(shape, np.random.default_rng(11))
     assert params == gen.sample_parameters(shape, np.random.default_rng(11))
     sc = gen.build(shape, params)
-    assert sc.tilt == pytest.approx(math.radians(params['tilt_deg']))
+    assert sc.surface().tangent_angle(sc.initial_peeled) == pytest.approx(
+        math.radians(params['tilt_deg']), abs=1e-12)
     if shape != 'flat':
         assert sc.segments[1 if shape == 'corner' else 0].radius == params['radius']
     assert gen.generate(shape, np.random.default_rng(11)) == sc
@@ -106,3 +108,23 @@ def test_bad_arguments():
         gen.GeneratorConfig(arc_radius_range=(0.4, 0.2))
     with pytest.raises(ValueError):
         gen.GeneratorConfig(corner_radius_range=(0.04, 0.5))
+
+
+@pytest.mark.parametrize('shape', gen.SHAPES)
+def test_start_angle_is_inside_the_tilt_band(shape):
+    # phi0 - theta0 = 90 deg - tilt in [30, 150] deg for every shape.
+    for seed in range(N_SEEDS):
+        sc = gen.generate(shape, np.random.default_rng(seed))
+        theta0 = sc.surface().tangent_angle(sc.initial_peeled)
+        rel = math.degrees(sc.initial_phi - theta0)
+        assert 30.0 - 1e-9 <= rel <= 150.0 + 1e-9
+
+
+def test_tilt_of_the_whole_surface_when_asked():
+    config = gen.GeneratorConfig(tilt_at_initial_hinge=False)
+    params = gen.sample_parameters('arc', np.random.default_rng(5), config)
+    sc = gen.build('arc', params, config)
+    assert sc.tilt == pytest.approx(math.radians(params['tilt_deg']))
+    radius = sc.segments[0].radius
+    assert sc.surface().tangent_angle(sc.initial_peeled) == pytest.approx(
+        sc.tilt - sc.initial_peeled / radius)

@@ -3,8 +3,18 @@
 The paper's random strap generators (Sec. IV-A): flat, arc and corner.
 
 Every generated strap is 0.60 m long with 0.10 m peeled at the start and the
-peeled part at world angle φ = 90°, as in the paper; the tilt of the whole
-surface about the strap's start is U(-60°, 60°) for every shape. The surface
+peeled part at world angle φ = 90°, as in the paper. The tilt U(-60°, 60°) is
+the angle of the surface tangent at the initial hinge (``tilt_at_initial_hinge``,
+the default): the whole surface is rotated about the strap's start so that
+θ0 = tilt, and φ0 - θ0 = 90° - tilt lies in [30°, 150°] for every shape, as
+for the paper's flat strap. For flat and corner straps (the hinge starts on
+the first flat part) this is the same as rotating the surface by the tilt; for
+the arc, whose first 10 cm already turn by 0.10 / radius, the rotation is
+tilt + 0.10 / radius. Reading the tilt as the rotation of the whole arc
+instead (``tilt_at_initial_hinge=False``) starts some arcs at φ0 - θ0 up to
+179°, on the edge of the forbidden zone, before anything about θ can be
+observed (θ is only seen through peeling): those episodes are lost for any
+method, so the paper's 100 % on arcs implies the reading used here. The surface
 is ``END_MARGIN`` (5 cm) longer than the strap, a straight line continuing
 the last tangent, so the strap's end lies well inside the surface.
 
@@ -36,7 +46,7 @@ from typing import Dict, Tuple
 import numpy as np
 
 from velcro_sim.scenarios import Scenario
-from velcro_sim.surface import ArcSegment, LineSegment
+from velcro_sim.surface import ArcSegment, LineSegment, Surface
 
 SHAPES = ('flat', 'arc', 'corner')
 
@@ -64,6 +74,7 @@ class GeneratorConfig:
     corner_angle_deg: float = CORNER_ANGLE_DEG
     after_ratio_range: Tuple[float, float] = AFTER_RATIO_RANGE
     end_margin: float = END_MARGIN
+    tilt_at_initial_hinge: bool = True
 
     def __post_init__(self) -> None:
         """Validate the ranges (ValueError)."""
@@ -145,10 +156,15 @@ def build(shape: str, params: Dict[str, float],
         segments = (LineSegment(before), ArcSegment(radius, angle), LineSegment(after + margin))
         detail = f' radius={radius:.4f}m after_ratio={ratio:.4f}'
     tilt_deg = params['tilt_deg']
+    rotation = math.radians(tilt_deg)
+    if config.tilt_at_initial_hinge:
+        # Undo the turning of the surface before the initial hinge, so that the
+        # tangent there is at the sampled tilt.
+        rotation -= float(Surface(segments).tangent_angle(config.initial_peeled))
     return Scenario(
         name=name or shape,
         segments=segments,
-        tilt=math.radians(tilt_deg),
+        tilt=rotation,
         strap_length=length,
         initial_peeled=config.initial_peeled,
         initial_phi=math.radians(config.initial_phi_deg),
