@@ -1,0 +1,401 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Particle filter with state-space decomposition (F1 / F2 / F3)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from velcro_estimator._reference_loop import reference_step_loop
+from velcro_estimator.particle_filter import (
+    effective_sample_size, FilterConfig, FilterNotInitialized, health_index_from_likelihood,
+    InvalidObservation, multinomial_resample, normalize_log_weights, ParticleFilter,
+    stratified_resample, systematic_resample)
+from velcro_estimator.strap_model import (
+    Action, apply_action, expected_beta, HX, HY, PHI, R, THETA, tip_position, wrap_angle)
+
+TILT = 0.35
+
+
+def _truth(tilt=TILT, r=0.10):
+    """Flat strap: hinge at arc length r along the tilted surface, phi - theta = 90 deg."""
+    u = np.array([math.cos(tilt), math.sin(tilt)])
+    h = r * u
+    return np.array([h[0], h[1], tilt, tilt + math.pi / 2, r])
+
+
+def _filter(seed=0, **cfg):
+    return ParticleFilter(FilterConfig(**cfg), np.random.default_rng(seed))
+
+
+def _initialized(seed=0, **cfg):
+    pf = _filter(seed, **cfg)
+    X = _truth()
+    pf.initialize(tip_position(X), expected_beta(X))
+    return pf, X
+
+
+# ------------------------------------------------------------------ configuration
+
+
+def test_config_validation_names_field_and_range():
+    cases = {
+        'num_particles': 1, 'sigma_beta': 0.0, 'sigma_tip': -1.0, 'sigma_theta': math.nan,
+        'process_theta_per_m': -0.1, 'prior_r_mean': 0.0, 'prior_psi_halfwidth': 2.0,
+        'roughening_k': -1.0, 'resampling': 'bogus', 'theta_decay': 0.0,
+        'health_low': 1.0, 'health_high': 1.5, 'divergence_log_likelihood': 1.0,
+        'theta_curvature_feedforward': 1, 'max_peel_per_d': 0.0,
+    }
+    for name, value in cases.items():
+        with pytest.raises(ValueError, match=f'FilterConfig.{name} must be'):
+            FilterConfig(**{name: value})
+    with pytest.raises(ValueError, match='num_particles'):
+        FilterConfig(num_particles=10.5)
+
+
+def test_config_from_mapping():
+    cfg = FilterConfig.from_mapping({'num_particles': 500, 'sigma_tip': 1})
+    assert cfg.num_particles == 500 and isinstance(cfg.sigma_tip, float)
+    with pytest.raises(ValueError, match='unknown'):
+        FilterConfig.from_mapping({'num_particle': 5})
+    assert FilterConfig().theta_fit_config().decay == FilterConfig().theta_decay
+
+
+def test_rng_must_be_injected():
+    with pytest.raises(TypeError):
+        ParticleFilter(FilterConfig(), None)
+    with pytest.raises(TypeError):
+        ParticleFilter(FilterConfig(), np.random)
+    pf = _filter()
+    with pytest.raises(FilterNotInitialized):
+        pf.predict(Action.rotate(0.1))
+
+
+def test_global_rng_untouched():
+    state = np.random.get_state()[1].copy()
+    pf, X = _initialized()
+    pf.step(Action.peel(TILT + math.pi / 4, 0.01), expected_beta(X))
+    pf.step(Action.rotate(-0.3), expected_beta(X), tip_position(X))
+    pf.run_theta_estimator()
+    assert np.array_equal(np.random.get_state()[1], state)
+
+
+# ------------------------------------------------------------------ pure helpers
+
+
+def test_weights_normalize():
+    rng = np.random.default_rng(1)
+    log_w = -0.5 * (rng.standard_normal(1000) * 30.0) ** 2 - 1e4   # far below exp range
+    w, lse = normalize_log_weights(log_w)
+    assert w.sum() == pytest.approx(1.0, abs=1e-12)
+    assert np.all(w >= 0) and np.all(np.isfinite(w))
+    assert lse == pytest.approx(np.logaddexp.reduce(log_w))
+    assert 1.0 <= effective_sample_size(w) <= 1000.0
+    w, lse = normalize_log_weights(np.full(5, -np.inf))
+    assert w is None and lse == -math.inf
+    assert effective_sample_size(np.full(100, 0.01)) == pytest.approx(100.0)
+
+
+@pytest.mark.parametrize('resampler', [systematic_resample, stratified_resample,
+                                       multinomial_resample])
+def test_resampling_is_unbiased(resampler):
+    # E[copies of i] = N w_i. Over T = 4000 resamplings with a fixed seed the mean
+    # count of each particle must be within 5 standard errors of N w_i (the
+    # per-draw std is at most sqrt(N w_i (1 - w_i)), multinomial's).
+    rng = np.random.default_rng(1234)
+    n, trials = 50, 4000
+    w = rng.gamma(0.7, size=n)
+    w /= w.sum()
+    counts = np.zeros(n)
+    for _ in range(trials):
+        idx = resampler(w, rng)
+        assert idx.shape == (n,) and idx.min() >= 0 and idx.max() < n
+        counts += np.bincount(idx, minlength=n)
+    mean = counts / trials
+    se = np.sqrt(n * w * (1 - w) / trials) + 1e-3
+    assert np.all(np.abs(mean - n * w) < 5.0 * se)
+
+
+def test_systematic_resampling_low_variance():
+    rng = np.random.default_rng(2)
+    w = np.array([0.5, 0.25, 0.125, 0.125])
+    for _ in range(50):
+        counts = np.bincount(systematic_resample(w, rng), minlength=4)
+        assert np.all(np.abs(counts - 4 * w) < 1.0)
+
+
+def test_health_index_definition():
+    lik = np.array([0.05, 0.05, 0.05, 0.5, 0.95])     # 3/5 below 0.1, 1/5 above 0.9
+    assert health_index_from_likelihood(lik) == pytest.approx(0.4)
+    assert health_index_from_likelihood(np.array([0.95, 0.95, 0.05])) == 0.0   # clipped
+    assert health_index_from_likelihood(np.full(10, 0.5)) == 0.0
+
+
+# ------------------------------------------------------------------ initialization
+
+
+def test_initialize_from_first_observation():
+    pf, X = _initialized(num_particles=5000)
+    P = pf.particles
+    assert P.shape == (5000, 5)
+    with pytest.raises(ValueError):
+        P[0, 0] = 1.0                                      # read-only view
+    np.testing.assert_allclose(tip_position(P), np.tile(tip_position(X), (5000, 1)),
+                               atol=1e-12)
+    dphi = wrap_angle(P[:, PHI] - X[PHI])
+    assert abs(np.mean(dphi)) < 1e-3 and np.std(dphi) == pytest.approx(math.radians(1), rel=0.1)
+    assert np.mean(P[:, R]) == pytest.approx(0.10, abs=2e-3)
+    assert np.std(P[:, R]) == pytest.approx(0.02, rel=0.1)
+    psi = wrap_angle(P[:, PHI] - P[:, THETA] - math.pi / 2)
+    assert np.max(np.abs(psi)) < math.radians(70) + 0.1
+    assert np.std(psi) > math.radians(30)                  # wide, not the generator's range
+
+
+# ------------------------------------------------------------------ decomposition
+
+
+def _spread_filter(seed=3):
+    pf, X = _initialized(seed)
+    pf.predict(Action.peel(TILT + math.pi / 4, 0.01))     # decorrelate the columns
+    return pf, X
+
+
+def test_f1_changes_only_phi():
+    pf, X = _spread_filter()
+    before = pf.particles.copy()
+    info = pf.update_beta(expected_beta(X) + 0.01)
+    after = pf.particles
+    for col in (HX, HY, THETA, R):
+        np.testing.assert_array_equal(after[:, col], before[:, col])
+    assert not np.array_equal(after[:, PHI], before[:, PHI])
+    assert set(np.round(after[:, PHI], 15)) <= set(np.round(before[:, PHI], 15))
+    assert info.kind == 'beta' and 1.0 <= info.ess <= pf.num_particles
+
+
+def test_f2_changes_only_hinge_and_r_jointly():
+    pf, X = _initialized(3, tip_jitter_per_m=0.0, tip_jitter_min=0.0)
+    pf.predict(Action.peel(TILT + math.pi / 4, 0.01))
+    pf.update_beta(expected_beta(X))
+    before = pf.particles.copy()
+    pf.update_tip(tip_position(X) + 0.002)
+    after = pf.particles
+    for col in (THETA, PHI):
+        np.testing.assert_array_equal(after[:, col], before[:, col])
+    assert not np.array_equal(after[:, R], before[:, R])
+    rows_before = {tuple(row) for row in before[:, [HX, HY, R]]}
+    assert {tuple(row) for row in after[:, [HX, HY, R]]} <= rows_before   # resampled jointly
+
+
+def test_f2_jitter_along_strap_keeps_tips():
+    # The roughening of h and r at the first F2 after a peel moves particles
+    # along their strap (unobservable from one tip): the predicted tips stay.
+    pf, X = _spread_filter()
+    pf.update_beta(expected_beta(X))
+    before = pf.particles.copy()
+    pf._jitter_along_strap(0.01)
+    after = pf.particles
+    np.testing.assert_allclose(tip_position(after), tip_position(before), atol=1e-12)
+    assert np.std(after[:, R] - before[:, R]) == pytest.approx(0.01, rel=0.1)
+    for col in (THETA, PHI):
+        np.testing.assert_array_equal(after[:, col], before[:, col])
+
+
+def test_f3_changes_only_theta_and_roughens():
+    pf, X = _spread_filter()
+    before = pf.particles.copy()
+    info = pf.update_theta(TILT, math.radians(2.0))
+    after = pf.particles
+    for col in (HX, HY, PHI, R):
+        np.testing.assert_array_equal(after[:, col], before[:, col])
+    assert info.kind == 'theta'
+    # Concentrated around the observation, and roughened (no exact duplicates).
+    assert abs(wrap_angle(pf.estimate().theta - TILT)) < math.radians(1.0)
+    assert len(np.unique(after[:, THETA])) > 0.9 * pf.num_particles
+
+
+def test_rotation_predict_changes_only_phi():
+    pf, _ = _spread_filter()
+    before = pf.particles.copy()
+    pf.predict(Action.rotate(-math.pi / 4))
+    after = pf.particles
+    for col in (HX, HY, THETA, R):
+        np.testing.assert_array_equal(after[:, col], before[:, col])
+    assert np.mean(wrap_angle(after[:, PHI] - before[:, PHI])) == pytest.approx(
+        -math.pi / 4, abs=1e-3)
+
+
+# ------------------------------------------------------------------ bad input
+
+
+@pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf])
+def test_invalid_observations_rejected_before_particles_change(bad):
+    pf, X = _spread_filter()
+    before = pf.particles.copy()
+    with pytest.raises(InvalidObservation):
+        pf.update_beta(bad)
+    with pytest.raises(InvalidObservation):
+        pf.update_tip([0.1, bad])
+    with pytest.raises(InvalidObservation):
+        pf.update_theta(bad, 0.1)
+    with pytest.raises(InvalidObservation):
+        pf.update_theta(0.1, bad)
+    with pytest.raises(InvalidObservation):
+        pf.step(Action.peel(0.5, 0.01), bad)
+    with pytest.raises(InvalidObservation):
+        pf.step(Action.rotate(0.5), expected_beta(X), [bad, 0.0])
+    with pytest.raises(InvalidObservation):
+        pf.initialize([bad, 0.0], 0.0)
+    with pytest.raises(InvalidObservation):
+        pf.update_tip([0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(pf.particles, before)
+    assert issubclass(InvalidObservation, ValueError)
+
+
+def test_all_weights_vanish_reinitializes_without_nan():
+    pf, X = _spread_filter()
+    good = pf.estimate()
+    with np.errstate(divide='raise', invalid='raise', over='raise'):
+        info = pf.update_beta(expected_beta(X) + math.pi)      # 180 deg off: every w ~ 0
+    assert info.diverged and info.reinitialized
+    est = pf.estimate()
+    assert est.diverged and est.reinitialized and est.num_reinitializations == 1
+    assert np.all(np.isfinite(pf.particles))
+    # Around the last good estimate, with phi from the new beta.
+    assert abs(wrap_angle(est.phi - (X[PHI] + math.pi))) < math.radians(1)
+    assert est.r == pytest.approx(good.r, abs=0.01)
+    assert abs(wrap_angle(est.theta - good.theta)) < math.radians(10)
+    # Tip and theta updates with hopeless observations too.
+    info = pf.update_tip(tip_position(X) + 5.0)
+    assert info.diverged and np.all(np.isfinite(pf.particles))
+    np.testing.assert_allclose(np.mean(tip_position(pf.particles), axis=0),
+                               tip_position(X) + 5.0, atol=1e-9)
+    info = pf.update_theta(good.theta + 3.0, 1e-3)
+    assert info.diverged and np.all(np.isfinite(pf.particles))
+    # The flags are per step: a new predict clears them.
+    pf.predict(Action.rotate(0.0))
+    assert not pf.estimate().diverged and pf.estimate().num_reinitializations == 3
+
+
+# ------------------------------------------------------------------ convergence
+
+
+def _run_flat_episode(seed, steps=40, explore_every=3, noise_free=True):
+    """Algorithm-1-like loop on a flat strap simulated with strap_model itself."""
+    pf = _filter(seed)
+    X = _truth()
+    pf.initialize(tip_position(X), expected_beta(X))
+    errors = []
+    for k in range(steps):
+        est = pf.estimate()
+        dpsi = wrap_angle(math.pi / 2 - (est.phi - est.theta))
+        if abs(dpsi) > 1e-6:
+            a = Action.rotate(dpsi)
+            X = apply_action(X, a)
+            pf.step(a, expected_beta(X), tip_position(X))
+        a = Action.peel(est.theta + math.pi / 4, 0.01)
+        X = apply_action(X, a)
+        pf.step(a, expected_beta(X))
+        if k % explore_every == 0:
+            a = Action.rotate(-math.pi / 4)
+            X = apply_action(X, a)
+            pf.step(a, expected_beta(X), tip_position(X))
+            pf.run_theta_estimator()
+        est = pf.estimate()
+        errors.append((np.linalg.norm(est.hinge - X[:2]), abs(wrap_angle(est.theta - X[THETA])),
+                       abs(wrap_angle(est.phi - X[PHI])), abs(est.r - X[R])))
+    return np.array(errors), pf
+
+
+def test_noise_free_flat_strap_converges_to_truth():
+    errs, pf = _run_flat_episode(seed=0)
+    late = errs[-10:]
+    assert np.max(late[:, 0]) < 0.005                 # hinge within 5 mm
+    assert np.max(late[:, 1]) < math.radians(5.0)     # theta within 5 deg
+    assert np.max(late[:, 2]) < math.radians(0.5)     # phi within 0.5 deg
+    assert np.max(late[:, 3]) < 0.005                 # r within 5 mm
+    assert errs[-1, 1] < errs[0, 1] or errs[0, 1] < math.radians(5.0)
+    assert not pf.estimate().diverged
+
+
+@pytest.mark.parametrize('seed', [1, 2, 3])
+def test_convergence_other_seeds(seed):
+    errs, _ = _run_flat_episode(seed=seed)
+    assert np.median(errs[-10:, 1]) < math.radians(5.0)
+    assert np.median(errs[-10:, 0]) < 0.005
+
+
+def test_estimate_fields():
+    pf, X = _initialized()
+    est = pf.estimate()
+    assert est.mean.shape == (5,) and est.std.shape == (5,)
+    assert est.num_particles == pf.num_particles
+    assert 0.0 <= est.health_index <= 1.0
+    assert abs(wrap_angle(est.phi - X[PHI])) < 1e-3
+    assert abs(est.psi) < 0.05
+    assert est.theta_fit is None and not est.diverged and not est.reinitialized
+    # Circular mean across the wrap-around.
+    P = pf.particles.copy()
+    P[:, PHI] = math.pi + np.where(np.arange(len(P)) % 2 == 0, -0.01, 0.01)
+    pf.set_particles(P)
+    assert abs(wrap_angle(pf.estimate().phi - math.pi)) < 1e-9
+
+
+def test_health_index_informative():
+    # Particles that agree with beta are healthy (z = 0); particles that predict
+    # phi several sigma away from beta are not (z near 1).
+    pf, X = _initialized()
+    pf.update_beta(expected_beta(X))
+    assert pf.health_index == 0.0
+    P = pf.particles.copy()
+    P[:, PHI] = X[PHI] + np.random.default_rng(0).normal(0, math.radians(8), len(P))
+    pf.set_particles(P)
+    pf.update_beta(expected_beta(X))
+    assert pf.health_index > 0.6
+    assert pf.estimate().health_index == pf.health_index
+
+
+# ------------------------------------------------------------------ reference loop
+
+
+@pytest.mark.parametrize('action', [Action.peel(TILT + math.pi / 4, 0.01),
+                                    Action.rotate(-math.pi / 4)])
+def test_reference_loop_matches_vectorized_step(action):
+    pf, X = _initialized(9, sigma_beta_adaptive=False)
+    pf.predict(Action.peel(TILT + math.pi / 4, 0.01))
+    pf.update_beta(expected_beta(X))
+    X0 = pf.particles.copy()
+    beta = expected_beta(apply_action(X, action))
+    loop = reference_step_loop(X0, action, beta, pf.config, np.random.default_rng(42))
+    pf.rng = np.random.default_rng(42)
+    pf.predict(action)
+    pf.update_beta(beta)
+    diff = loop - pf.particles
+    diff[:, [THETA, PHI]] = wrap_angle(diff[:, [THETA, PHI]])
+    assert np.max(np.abs(diff)) < 1e-12
+
+
+# ------------------------------------------------------------------ adaptive sigma_beta
+
+
+@pytest.mark.parametrize('true_deg', [0.5, 3.0])
+def test_sigma_beta_adapts_to_the_sensor_noise(true_deg):
+    # Rotations back and forth about a fixed hinge with beta noise of true_deg;
+    # the filter starts from sigma_beta = 1 deg and must move towards true_deg.
+    pf, X = _initialized(5, sigma_beta_adaptive=True, sigma_beta_prior_weight=5.0)
+    rng = np.random.default_rng(99)
+    for k in range(80):
+        a = Action.rotate(-math.pi / 8 if k % 2 == 0 else math.pi / 8)
+        X = apply_action(X, a)
+        beta = expected_beta(X) + math.radians(true_deg) * rng.standard_normal()
+        pf.step(a, beta, tip_position(X))
+    est = math.degrees(pf.sigma_beta)
+    assert abs(est - true_deg) < 0.35 * true_deg
+    assert np.all(np.isfinite(pf.particles))
+
+
+def test_sigma_beta_fixed_when_not_adaptive():
+    pf, X = _initialized(sigma_beta_adaptive=False)
+    a = Action.rotate(0.3)
+    X = apply_action(X, a)
+    pf.step(a, expected_beta(X) + 0.2, tip_position(X))
+    assert pf.sigma_beta == FilterConfig().sigma_beta

@@ -1,0 +1,193 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Strap model: eq. (3) closed form, rotation, measurement means, U (8), C (9)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from velcro_estimator.strap_model import (
+    Action, apply_action, CostWeights, expected_beta, HX, HY, path_cost, peel_increment,
+    peel_transition, PHI, potential, R, rotate_transition, THETA, tip_position, wrap_angle)
+
+
+def _state(hx=0.0, hy=0.0, theta=0.0, phi=math.pi / 2, r=0.1):
+    return np.array([hx, hy, theta, phi, r])
+
+
+def _random_states(rng, n):
+    X = np.empty((n, 5))
+    X[:, HX] = rng.uniform(-1, 1, n)
+    X[:, HY] = rng.uniform(-1, 1, n)
+    X[:, THETA] = rng.uniform(-math.pi, math.pi, n)
+    X[:, PHI] = X[:, THETA] + rng.uniform(math.radians(10), math.radians(170), n)
+    X[:, R] = rng.uniform(0.05, 0.6, n)
+    return X
+
+
+def test_constants_and_shapes():
+    assert (HX, HY, THETA, PHI, R) == (0, 1, 2, 3, 4)
+    X = np.zeros((3, 4, 5))
+    X[..., R] = 0.1
+    assert peel_transition(X, 0.3, 0.01).shape == (3, 4, 5)
+    assert tip_position(X).shape == (3, 4, 2)
+    assert expected_beta(X).shape == (3, 4)
+
+
+def test_action_validation():
+    a = Action(alpha=0.5, d=0.01, s=0, dphi=0.0)
+    assert a.is_peeling
+    assert Action.rotate(0.2).s == 1 and not Action.rotate(0.2).is_peeling
+    with pytest.raises(AttributeError):
+        a.d = 0.2
+    for bad in ({'d': -0.01}, {'alpha': math.nan}, {'dphi': math.inf}, {'s': 2},
+                {'s': True}, {'d': 'x'}):
+        with pytest.raises(ValueError):
+            Action(**bad)
+
+
+def test_flat_transition_satisfies_eq3_exactly():
+    rng = np.random.default_rng(3)
+    X = _random_states(rng, 2000)
+    alpha = X[:, THETA] + rng.uniform(0.2, 1.2, len(X))
+    d = rng.uniform(0.001, 0.03, len(X))
+    Y = peel_transition(X, alpha, d)
+    dr = Y[:, R] - X[:, R]
+    moved = dr > 0
+    assert moved.mean() > 0.5
+    # eq. (3): r u(phi) + d u(alpha) = dr u(theta) + r' u(phi') and H' = H + dr u(theta)
+    lhs_x = X[:, R] * np.cos(X[:, PHI]) + d * np.cos(alpha)
+    lhs_y = X[:, R] * np.sin(X[:, PHI]) + d * np.sin(alpha)
+    rhs_x = dr * np.cos(X[:, THETA]) + Y[:, R] * np.cos(Y[:, PHI])
+    rhs_y = dr * np.sin(X[:, THETA]) + Y[:, R] * np.sin(Y[:, PHI])
+    np.testing.assert_allclose(lhs_x[moved], rhs_x[moved], atol=1e-9)
+    np.testing.assert_allclose(lhs_y[moved], rhs_y[moved], atol=1e-9)
+    np.testing.assert_allclose(Y[:, HX], X[:, HX] + dr * np.cos(X[:, THETA]), atol=1e-12)
+    np.testing.assert_allclose(Y[:, HY], X[:, HY] + dr * np.sin(X[:, THETA]), atol=1e-12)
+    np.testing.assert_array_equal(Y[:, THETA], X[:, THETA])
+    # The new tip equals the old tip moved by d along alpha (taut, inextensible).
+    tip = tip_position(X) + np.stack((d * np.cos(alpha), d * np.sin(alpha)), axis=-1)
+    np.testing.assert_allclose(tip_position(Y)[moved], tip[moved], atol=1e-9)
+
+
+def test_flat_transition_matches_brute_force_root():
+    # The hinge advance along a flat surface found by bisection on |E - H(s)| = r + s.
+    from scipy.optimize import brentq
+    X = _state(hx=0.02, hy=-0.01, theta=0.4, phi=0.4 + 1.3, r=0.17)
+    alpha, d = 0.4 + 0.9, 0.012
+    tip = tip_position(X) + d * np.array([math.cos(alpha), math.sin(alpha)])
+    u = np.array([math.cos(0.4), math.sin(0.4)])
+    f = lambda s: np.linalg.norm(tip - (X[:2] + s * u)) - (X[R] + s)  # noqa: E731
+    s_true = brentq(f, 0.0, 0.5, xtol=1e-15)
+    Y = peel_transition(X, alpha, d)
+    assert Y[R] - X[R] == pytest.approx(s_true, abs=1e-12)
+
+
+def test_quarter_angle_keeps_phi_and_peels_d_over_sqrt2():
+    for theta in (-1.0, 0.0, 0.3, 2.5):
+        for r in (0.1, 0.35, 0.6):
+            X = _state(theta=theta, phi=theta + math.pi / 2, r=r)
+            d = 0.01
+            Y = peel_transition(X, theta + math.pi / 4, d)
+            assert wrap_angle(Y[PHI] - X[PHI]) == pytest.approx(0.0, abs=1e-12)
+            assert Y[R] - X[R] == pytest.approx(d / math.sqrt(2.0), abs=1e-12)
+
+
+def test_degenerate_denominator_and_slack():
+    # Peeled part lying straight back along the surface (phi = theta + pi): the
+    # denominator v.u(theta) + r vanishes; no division by zero, no peel.
+    X = _state(theta=0.0, phi=math.pi, r=0.1)
+    with np.errstate(all='raise'):
+        Y = peel_transition(X, math.pi / 2, 0.01)
+        dr, _, _ = peel_increment(X, math.pi / 2, 0.01)
+    assert np.all(np.isfinite(Y))
+    assert float(dr) == 0.0
+    assert Y[R] == X[R]
+    # A move towards the hinge gives slack: no peel, H and r unchanged.
+    X = _state(theta=0.0, phi=math.pi / 2, r=0.1)
+    Y = peel_transition(X, -math.pi / 2, 0.02)
+    assert Y[R] == X[R] and Y[HX] == X[HX] and Y[HY] == X[HY]
+    assert Y[PHI] == pytest.approx(math.pi / 2)
+    # max_dr caps the peel.
+    Y = peel_transition(_state(), math.pi / 4, 0.01, max_dr=0.001)
+    assert Y[R] - 0.1 == pytest.approx(0.001)
+
+
+def test_rotation_and_apply_action():
+    X = _state(hx=0.1, hy=0.2, theta=0.3, phi=1.9, r=0.2)
+    Y = rotate_transition(X, -math.pi / 4)
+    assert Y[PHI] == pytest.approx(1.9 - math.pi / 4)
+    assert Y[HX] == X[HX] and Y[HY] == X[HY] and Y[R] == X[R] and Y[THETA] == X[THETA]
+    np.testing.assert_allclose(apply_action(X, Action.rotate(0.2)), rotate_transition(X, 0.2))
+    np.testing.assert_allclose(apply_action(X, Action.peel(0.5, 0.01)),
+                               peel_transition(X, 0.5, 0.01))
+    # The tip stays at distance r from the fixed hinge.
+    assert np.linalg.norm(tip_position(Y) - Y[:2]) == pytest.approx(0.2)
+
+
+def test_measurement_means_and_wrap():
+    X = _state(hx=1.0, hy=2.0, phi=math.pi / 2, r=0.5)
+    np.testing.assert_allclose(tip_position(X), [1.0, 2.5], atol=1e-15)
+    assert expected_beta(X) == pytest.approx(-math.pi / 2)
+    assert wrap_angle(3 * math.pi) == pytest.approx(-math.pi)
+    a = np.linspace(-20, 20, 101)
+    w = wrap_angle(a)
+    assert np.all(w >= -math.pi) and np.all(w < math.pi)
+    np.testing.assert_allclose(np.cos(w), np.cos(a), atol=1e-12)
+
+
+def test_potential():
+    assert potential(math.pi / 2, 0.0) == pytest.approx(1.0)
+    assert potential(math.pi / 2 + 0.3, 0.0) == pytest.approx(1.09)
+    assert potential(math.pi / 2 + 0.3 + 2 * math.pi, 4 * math.pi) == pytest.approx(1.09)
+    assert potential(0.0, 0.0) == pytest.approx(1.0 + (math.pi / 2) ** 2)
+
+
+def _flat_full_obs_path(theta=0.4, total=0.5, step=0.00707):
+    X = _state(theta=theta, phi=theta + math.pi / 2, r=0.1)
+    states = [X]
+    while states[-1][R] < 0.1 + total - 1e-12:
+        d = min(step, 0.1 + total - states[-1][R]) * math.sqrt(2.0)
+        states.append(peel_transition(states[-1], theta + math.pi / 4, d))
+    return np.array(states)
+
+
+def test_cost_full_obs_flat_is_50():
+    states = _flat_full_obs_path()
+    assert states[-1, R] - states[0, R] == pytest.approx(0.5, abs=1e-9)
+    assert path_cost(states, 0) == pytest.approx(50.0, abs=1e-6)
+    assert path_cost(states, 0, CostWeights(c1_per_cm=2.0)) == pytest.approx(100.0, abs=1e-6)
+
+
+def test_cost_segments_integrate_exactly():
+    # Peeling 1 cm with psi linear from 0 to 0.4: int (1 + psi^2) = 1 + 0.4^2 / 3.
+    a = _state(theta=0.0, phi=math.pi / 2, r=0.1)
+    b = _state(theta=0.0, phi=math.pi / 2 + 0.4, r=0.11)
+    assert path_cost(np.array([a, b]), 0) == pytest.approx(1.0 + 0.16 / 3.0)
+    # Sub-sampling a linear path gives the same value (exact per segment).
+    fine = np.linspace(a, b, 17)
+    assert path_cost(fine, 0) == pytest.approx(1.0 + 0.16 / 3.0)
+    # Rotation from psi = -pi/4 to 0: |dpsi| + |psi1^3 - psi0^3| / 3.
+    p0 = -math.pi / 4
+    a = _state(theta=0.2, phi=0.2 + math.pi / 2 + p0)
+    b = _state(theta=0.2, phi=0.2 + math.pi / 2)
+    expect = abs(p0) + abs(p0 ** 3) / 3.0
+    assert path_cost(np.array([a, b]), 1) == pytest.approx(expect)
+    assert path_cost(np.array([b, a]), 1) == pytest.approx(expect)
+    assert path_cost(np.linspace(a, b, 9), 1) == pytest.approx(expect)
+    assert path_cost(np.array([a, b]), 1, CostWeights(c2_per_rad=3.0)) == pytest.approx(
+        3.0 * expect)
+    # Rotation across the wrap-around of phi.
+    a = _state(theta=math.pi / 2, phi=math.pi - 0.1)
+    b = _state(theta=math.pi / 2, phi=-math.pi + 0.1)
+    assert path_cost(np.array([a, b]), 1) == pytest.approx(0.2 + abs(0.1 ** 3 + 0.1 ** 3) / 3)
+
+
+def test_cost_input_validation():
+    with pytest.raises(ValueError):
+        path_cost(np.zeros((3, 4)), 0)
+    with pytest.raises(ValueError):
+        path_cost(np.zeros((3, 5)), 2)
+    with pytest.raises(ValueError):
+        CostWeights(c1_per_cm=-1.0)
+    assert path_cost(np.zeros((1, 5)), 0) == 0.0

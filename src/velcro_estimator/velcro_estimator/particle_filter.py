@@ -1,0 +1,1005 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+Particle filter of the Velcro peeling state with state-space decomposition.
+
+Paper, section State Estimation: particles X = [h_x, h_y, theta, phi, r]
+(eq. 1) are propagated with the exact transition of eq. (3) (peeling) or a
+rotation about the hinge (non-peeling) plus process noise, and three
+measurement models update *disjoint subsets* of the columns:
+
+* F1, eq. (5): beta = phi + pi + N(0, sigma_1^2) -> weights from beta,
+  resample the phi column only.
+* F2, eq. (6): tip = H + r u(phi) + N(0, sigma_2^2) -> weights from the tip,
+  resample h_x, h_y and r jointly (phi and theta untouched).
+* F3, eq. (7): theta_{t+1} = theta_t + N(0, sigma_3^2), with the observation
+  from the auxiliary theta estimator (line/arc fit of the hinge history) ->
+  resample theta only, then roughen theta (Gordon et al. 1993).
+
+After a peeling action the controller runs F1 only; after a non-peeling
+action F1 then F2; F3 when it asks (``run_theta_estimator``). Because every
+update resamples, the particles are equally weighted between updates.
+
+Weights live in log space and are normalized with log-sum-exp. All randomness
+comes from the injected ``numpy.random.Generator``.
+
+Health index z (paper, Velcro Peeling Controller): the fraction of particles
+with weight < 0.1 minus the fraction with weight > 0.9, clipped below at 0,
+computed at every F1 from each particle's *unnormalized* Gaussian likelihood
+of the latest beta, exp(-innovation^2 / (2 sigma_1^2)) (peak 1 at zero
+innovation). Sum-normalized weights of N > 10 particles are all < 0.1, which
+would make z = 1 always; with the peak-1 likelihood z measures how far the
+predicted phi spread is from the measurement, in units of sigma_1.
+
+Beyond the paper (all switchable in FilterConfig): sigma_1 can be estimated
+online (``sigma_beta_adaptive``); F2 inflates eq. (6) across the strap by the
+phi spread and roughens h, r along the strap at the first F2 after peeling so
+that two views triangulate the hinge; the hinge estimates are fed to the
+theta estimator with their uncertainty and arc length; a peeling step can
+turn theta by the curvature of the last arc fit. Bad observations raise
+:class:`InvalidObservation` before any particle changes; when the weights
+vanish the filter re-initializes around the last good estimate and flags it.
+"""
+
+from dataclasses import dataclass, fields
+import math
+from typing import Mapping, Optional
+
+import numpy as np
+
+from velcro_estimator.strap_model import (
+    _DEGENERATE_EPS, Action, HX, HY, PEELING, PHI, R, STATE_DIM, THETA, tip_position,
+    wrap_angle)
+from velcro_estimator.theta_estimator import ThetaEstimator, ThetaFit, ThetaFitConfig
+
+RESAMPLING_METHODS = ('systematic', 'stratified', 'multinomial')
+
+
+class InvalidObservation(ValueError):
+    """An observation (tip, beta or theta) is malformed, NaN or infinite."""
+
+
+class FilterNotInitialized(RuntimeError):
+    """The filter was used before ``initialize`` (or ``set_particles``)."""
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    """
+    Every tunable of the particle filter, in SI units (m, rad).
+
+    Measurement noise (the Gaussians of eqs. 5-7):
+      sigma_beta: F1 std of beta (rad); set it to the force sensor's noise.
+      sigma_beta_adaptive: estimate sigma_1 online from the F1 innovations
+        after non-peeling actions (prior sigma_beta with weight
+        sigma_beta_prior_weight, clipped to [sigma_beta_min, sigma_beta_max]);
+        for an unknown sensor noise. The health index uses the adapted value.
+      sigma_tip: F2 std of each tip coordinate (m), the tip measurement noise.
+      tip_phi_inflation: F2 keeps phi fixed, so the tip residual normal to the
+        strap also contains r times the particle's phi error; that axis of the
+        covariance is inflated by tip_phi_inflation * r^2 * var(phi) (times 2
+        when each particle's own phi is used). 0 gives the literal eq. (6).
+      tip_use_mean_phi: evaluate eq. (6) with the circular mean of phi instead
+        of each particle's phi (a Rao-Blackwellized tip likelihood).
+      tip_jitter_per_m, tip_jitter_min (m): roughening of h and r at the first
+        F2 after peeling. One tip observation cannot see a shift of the hinge
+        along the strap (H -= delta u(phi), r += delta keeps the tip), so the
+        peel model's error in that direction would never be corrected; delta ~
+        N(0, s^2), s = max(tip_jitter_min, tip_jitter_per_m * peeled length
+        since the last F2), spreads the particles along it before the
+        weighting (the weights are unchanged by construction) and the next F2
+        from another phi (Algorithm 1 rotates between them) picks the right
+        delta: a triangulation of the hinge.
+      sigma_theta: F3 std of the theta residual of eq. (7) (rad); the fit's
+        own sigma is added in quadrature.
+    Process noise, std per metre peeled (linear in the peeled length dr of
+    each particle, so a slack move adds none):
+      process_r_per_m (m/m): error of the peeled amount; it moves H along
+        theta and r together (inextensible strap, r stays the arc length).
+      process_h_per_m (m/m): hinge offset normal to theta (surface shape).
+      process_phi_per_m (rad/m), process_theta_per_m (rad/m, the random walk
+        of eq. 7).
+      process_phi_per_rad: phi std per radian of a non-peeling rotation.
+      theta_curvature_feedforward: if True, a peeling step also turns theta by
+        the curvature of the last arc fit times dr (reduces the bias of eq. 7).
+      max_peel_per_d: cap of a particle's dr per metre of tip motion (> 0);
+        only particles whose theta makes the move nearly degenerate (a shear
+        pull, denominator of eq. 3 -> 0) reach it.
+    Prior (initialize):
+      prior_r_mean, prior_r_std, prior_r_min (m); prior_psi_halfwidth (rad):
+      theta = phi - pi/2 + U(-halfwidth, halfwidth).
+    Roughening of theta after F3 (Gordon et al.): std = roughening_k * E *
+      N^(-1 / roughening_dim), E the range of theta, at least roughening_min_std.
+    Auxiliary theta estimator: theta_* fields (see ThetaFitConfig;
+      theta_decay_length 0 means None there: decay per sample);
+      theta_fit_max_sigma (rad): F3 is skipped when the fit is less certain.
+    Health index: health_low, health_high (the paper's 0.1 and 0.9).
+    Divergence: when the best particle's log-likelihood (peak 0) is below
+      divergence_log_likelihood, the weights are considered to have vanished
+      and the filter re-initializes around the last good estimate with the
+      spreads reinit_h_std (m), reinit_r_std (m), reinit_theta_std (rad).
+    """
+
+    num_particles: int = 1000
+    sigma_beta: float = math.radians(1.0)
+    sigma_beta_adaptive: bool = True
+    sigma_beta_prior_weight: float = 15.0
+    sigma_beta_min: float = math.radians(0.25)
+    sigma_beta_max: float = math.radians(20.0)
+    sigma_tip: float = 0.003
+    sigma_theta: float = math.radians(2.0)
+    process_h_per_m: float = 0.05
+    process_r_per_m: float = 0.05
+    process_phi_per_m: float = 0.5
+    process_theta_per_m: float = 6.0
+    process_phi_per_rad: float = 0.005
+    theta_curvature_feedforward: bool = True
+    max_peel_per_d: float = 5.0
+    tip_phi_inflation: float = 1.0
+    tip_use_mean_phi: bool = False
+    tip_jitter_per_m: float = 0.5
+    tip_jitter_min: float = 0.001
+    prior_r_mean: float = 0.10
+    prior_r_std: float = 0.02
+    prior_r_min: float = 0.005
+    prior_psi_halfwidth: float = math.radians(70.0)
+    roughening_k: float = 0.2
+    roughening_dim: int = STATE_DIM
+    roughening_min_std: float = math.radians(0.2)
+    resampling: str = 'systematic'
+    theta_decay: float = 0.8
+    theta_max_history: int = 30
+    theta_point_noise: float = 0.002
+    theta_sigma_floor: float = math.radians(1.0)
+    theta_sigma_max: float = math.radians(90.0)
+    theta_fit_max_sigma: float = math.radians(45.0)
+    theta_arc_margin: float = 0.6
+    theta_min_radius: float = 0.02
+    theta_max_radius: float = 2.0
+    theta_min_arc_points: int = 4
+    theta_gauss_newton_iterations: int = 3
+    theta_min_spread: float = 1e-3
+    theta_noise_scale: float = 0.5
+    theta_decay_length: float = 0.08
+    health_low: float = 0.1
+    health_high: float = 0.9
+    divergence_log_likelihood: float = -50.0
+    reinit_h_std: float = 0.01
+    reinit_r_std: float = 0.01
+    reinit_theta_std: float = math.radians(10.0)
+
+    def __post_init__(self):
+        """Validate every field; raise ValueError naming the field and its range."""
+        def fail(name, rng):
+            raise ValueError(
+                f'FilterConfig.{name} must be {rng}, got {getattr(self, name)!r}')
+
+        def real(name):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                fail(name, 'a finite real number')
+            return float(v)
+
+        def integer(name, lo):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+                fail(name, f'an int >= {lo}')
+
+        integer('num_particles', 2)
+        for name in ('sigma_beta', 'sigma_tip', 'sigma_theta', 'prior_r_mean', 'max_peel_per_d',
+                     'prior_r_min', 'theta_point_noise', 'theta_sigma_floor',
+                     'theta_min_radius', 'reinit_h_std', 'reinit_r_std', 'reinit_theta_std',
+                     'theta_fit_max_sigma', 'sigma_beta_min', 'sigma_beta_prior_weight'):
+            if not real(name) > 0.0:
+                fail(name, '> 0')
+        for name in ('process_h_per_m', 'process_r_per_m', 'process_phi_per_m',
+                     'process_theta_per_m', 'process_phi_per_rad', 'prior_r_std',
+                     'tip_phi_inflation', 'tip_jitter_per_m', 'tip_jitter_min',
+                     'roughening_k', 'roughening_min_std', 'theta_min_spread',
+                     'theta_noise_scale', 'theta_decay_length'):
+            if not real(name) >= 0.0:
+                fail(name, '>= 0')
+        if not real('sigma_beta_max') >= self.sigma_beta_min:
+            fail('sigma_beta_max', '>= sigma_beta_min')
+        if not 0.0 <= real('prior_psi_halfwidth') <= math.pi / 2:
+            fail('prior_psi_halfwidth', 'in [0, pi/2] rad')
+        for name in ('theta_curvature_feedforward', 'tip_use_mean_phi', 'sigma_beta_adaptive'):
+            if not isinstance(getattr(self, name), bool):
+                fail(name, 'a bool')
+        integer('roughening_dim', 1)
+        if self.resampling not in RESAMPLING_METHODS:
+            fail('resampling', f'one of {RESAMPLING_METHODS}')
+        if not 0.0 < real('theta_decay') <= 1.0:
+            fail('theta_decay', 'in (0, 1]')
+        integer('theta_max_history', 2)
+        integer('theta_min_arc_points', 3)
+        integer('theta_gauss_newton_iterations', 0)
+        if not real('theta_sigma_max') >= self.theta_sigma_floor:
+            fail('theta_sigma_max', '>= theta_sigma_floor')
+        if not 0.0 < real('theta_arc_margin') <= 1.0:
+            fail('theta_arc_margin', 'in (0, 1]')
+        if not real('theta_max_radius') > self.theta_min_radius:
+            fail('theta_max_radius', '> theta_min_radius')
+        if not 0.0 <= real('health_low') < 1.0:
+            fail('health_low', 'in [0, 1)')
+        if not self.health_low < real('health_high') <= 1.0:
+            fail('health_high', 'in (health_low, 1]')
+        if not real('divergence_log_likelihood') < 0.0:
+            fail('divergence_log_likelihood', '< 0 (a log-likelihood; peak is 0)')
+
+    def theta_fit_config(self) -> ThetaFitConfig:
+        """Return the settings of the auxiliary theta estimator."""
+        return ThetaFitConfig(
+            decay=float(self.theta_decay), max_history=int(self.theta_max_history),
+            point_noise=float(self.theta_point_noise),
+            sigma_floor=float(self.theta_sigma_floor), sigma_max=float(self.theta_sigma_max),
+            arc_margin=float(self.theta_arc_margin), min_radius=float(self.theta_min_radius),
+            max_radius=float(self.theta_max_radius),
+            min_arc_points=int(self.theta_min_arc_points),
+            gauss_newton_iterations=int(self.theta_gauss_newton_iterations),
+            min_spread=float(self.theta_min_spread),
+            noise_scale=float(self.theta_noise_scale),
+            decay_length=float(self.theta_decay_length) if self.theta_decay_length > 0 else None)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping, source: str = 'parameters') -> 'FilterConfig':
+        """Build a config from a mapping of field names; unknown keys are an error."""
+        known = {f.name: f for f in fields(cls)}
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise ValueError(f'{source}: unknown FilterConfig field(s) {unknown}')
+        kwargs = {}
+        for key, value in values.items():
+            default = known[key].default
+            if isinstance(default, float) and isinstance(value, int) \
+                    and not isinstance(value, bool):
+                value = float(value)
+            kwargs[key] = value
+        return cls(**kwargs)
+
+    @classmethod
+    def from_yaml(cls, path: str, node: str = 'velcro_estimator') -> 'FilterConfig':
+        """Read a ROS 2 parameter file (``node: ros__parameters: {...}``)."""
+        import yaml
+        with open(path, 'r', encoding='utf-8') as f:
+            data = yaml.safe_load(f) or {}
+        try:
+            params = data[node]['ros__parameters']
+        except (KeyError, TypeError):
+            raise ValueError(f'{path}: expected {node}: ros__parameters: mapping') from None
+        return cls.from_mapping(params or {}, source=path)
+
+
+@dataclass(frozen=True)
+class UpdateInfo:
+    """
+    Diagnostics of one measurement update.
+
+    kind: 'beta' (F1), 'tip' (F2) or 'theta' (F3).
+    ess: effective sample size 1 / sum(w^2) of the normalized weights
+      (before resampling); ess_fraction = ess / N.
+    max_log_likelihood: best particle's log-likelihood (0 at zero innovation).
+    log_evidence: log of the mean likelihood (log-sum-exp - log N).
+    health_index: z of this update (F1) or the current z.
+    diverged / reinitialized: the weights vanished and the filter was
+      re-initialized around the last good estimate.
+    """
+
+    kind: str
+    ess: float
+    ess_fraction: float
+    max_log_likelihood: float
+    log_evidence: float
+    health_index: float
+    diverged: bool = False
+    reinitialized: bool = False
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """
+    Summary of the particle cloud.
+
+    mean, std: (5,) in the column order HX, HY, THETA, PHI, R; angles use the
+      circular mean and the circular std sqrt(-2 ln Rbar).
+    psi: circular mean of phi - theta - pi/2 (rad), the deviation of eq. (8).
+    health_index: z from the last F1 update.
+    ess: ESS of the last update. num_particles: N.
+    diverged, reinitialized: an update since the last ``predict`` found the
+      weights vanished / the filter re-initialized (see ParticleFilter).
+    num_reinitializations: total count since ``initialize``.
+    theta_fit: the last auxiliary theta fit (or None).
+    """
+
+    mean: np.ndarray
+    std: np.ndarray
+    health_index: float
+    ess: float
+    num_particles: int
+    diverged: bool
+    reinitialized: bool
+    psi: float = 0.0
+    num_reinitializations: int = 0
+    theta_fit: Optional[ThetaFit] = None
+
+    @property
+    def hinge(self) -> np.ndarray:
+        """Return the mean hinge position (2,)."""
+        return self.mean[[HX, HY]]
+
+    @property
+    def theta(self) -> float:
+        """Return the circular mean of the surface angle (rad)."""
+        return float(self.mean[THETA])
+
+    @property
+    def phi(self) -> float:
+        """Return the circular mean of the peeled-part angle (rad)."""
+        return float(self.mean[PHI])
+
+    @property
+    def r(self) -> float:
+        """Return the mean peeled length (m)."""
+        return float(self.mean[R])
+
+
+# --------------------------------------------------------------------------- pure helpers
+
+
+def normalize_log_weights(log_w):
+    """
+    Normalize log-weights with log-sum-exp.
+
+    Returns ``(w, log_sum)``: the normalized weights (sum 1) and
+    log(sum(exp(log_w))). When every log-weight is -inf (or any is NaN)
+    ``w`` is None and ``log_sum`` is -inf: the weights vanished.
+    """
+    log_w = np.asarray(log_w, dtype=float)
+    m = np.max(log_w)
+    if not np.isfinite(m):
+        return None, -math.inf
+    w = np.exp(log_w - m)
+    s = float(np.sum(w))
+    w /= s
+    return w, m + math.log(s)
+
+
+def effective_sample_size(w) -> float:
+    """Return ESS = 1 / sum(w^2) of normalized weights."""
+    w = np.asarray(w, dtype=float)
+    return float(1.0 / np.dot(w, w))
+
+
+def systematic_resample(w, rng: np.random.Generator) -> np.ndarray:
+    """
+    Systematic resampling: one uniform offset u, positions (u + j) / N.
+
+    ``w`` are normalized weights; returns N sorted indices: particle i gets
+    as many copies as there are positions in [c_{i-1}, c_i) of the cumulative
+    weights (unbiased: the expected number of copies is N w_i). Computed in
+    O(N) from the counts ceil(N c_i - u) instead of a binary search.
+    """
+    n = len(w)
+    u = rng.random()
+    c = np.cumsum(w)
+    c *= n
+    c -= u
+    counts = np.ceil(c, out=c).astype(np.int64)
+    np.clip(counts, 0, n, out=counts)
+    counts[-1] = n
+    return np.repeat(np.arange(n), np.diff(counts, prepend=0))
+
+
+def stratified_resample(w, rng: np.random.Generator) -> np.ndarray:
+    """Stratified resampling: one uniform draw in each of N equal strata."""
+    n = len(w)
+    positions = (rng.random(n) + np.arange(n)) / n
+    return _search(w, positions)
+
+
+def multinomial_resample(w, rng: np.random.Generator) -> np.ndarray:
+    """Multinomial resampling: N independent draws from the weights."""
+    n = len(w)
+    positions = np.sort(rng.random(n))
+    return _search(w, positions)
+
+
+def _search(w, positions) -> np.ndarray:
+    cs = np.cumsum(w)
+    cs[-1] = 1.0
+    idx = np.searchsorted(cs, positions, side='right')
+    np.minimum(idx, len(w) - 1, out=idx)
+    return idx
+
+
+_RESAMPLERS = {
+    'systematic': systematic_resample,
+    'stratified': stratified_resample,
+    'multinomial': multinomial_resample,
+}
+
+
+def resample(w, rng: np.random.Generator, method: str = 'systematic') -> np.ndarray:
+    """Resample indices from normalized weights with the named method."""
+    try:
+        return _RESAMPLERS[method](w, rng)
+    except KeyError:
+        raise ValueError(f'unknown resampling method {method!r}') from None
+
+
+def health_index_from_likelihood(lik, low: float = 0.1, high: float = 0.9) -> float:
+    """
+    Health index z of the paper: frac(lik < low) - frac(lik > high), clipped at 0.
+
+    ``lik`` must be each particle's *unnormalized* Gaussian likelihood of the
+    latest beta, exp(-innovation^2 / (2 sigma_1^2)), which is 1 at zero
+    innovation. This is the normalization the paper's thresholds 0.1 / 0.9
+    can refer to: sum-normalized weights of N > 10 particles are all < 0.1,
+    which would make z = 1 always and the index meaningless. Thus z is the
+    share of particles whose predicted phi is more than ~2.1 sigma_1 away from
+    the measurement minus the share within ~0.46 sigma_1.
+    """
+    lik = np.asarray(lik, dtype=float)
+    n = lik.size
+    z = (np.count_nonzero(lik < low) - np.count_nonzero(lik > high)) / n
+    return float(max(z, 0.0))
+
+
+def circular_mean(a, axis=0):
+    """Return the circular mean of angles (rad)."""
+    return np.arctan2(np.mean(np.sin(a), axis=axis), np.mean(np.cos(a), axis=axis))
+
+
+def circular_std(a, axis=0):
+    """Return the circular standard deviation sqrt(-2 ln Rbar) of angles (rad)."""
+    rbar = np.hypot(np.mean(np.sin(a), axis=axis), np.mean(np.cos(a), axis=axis))
+    return np.sqrt(-2.0 * np.log(np.clip(rbar, 1e-300, 1.0)))
+
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap(a):
+    """Wrap an array of angles to [-pi, pi] (fast path of wrap_angle)."""
+    k = np.rint(a * (1.0 / _TWO_PI))
+    k *= _TWO_PI
+    return a - k
+
+
+def _wrap_small(a):
+    """Wrap angles that are at most one turn outside [-pi, pi) (cheap when none is)."""
+    if np.any(np.abs(a) >= math.pi):
+        return _wrap(a)
+    return a
+
+
+def _finite_scalar(value, what: str) -> float:
+    if type(value) is float:
+        if math.isfinite(value):
+            return value
+        raise InvalidObservation(f'{what} must be finite, got {value!r}')
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidObservation(f'{what} must be a real number, got {value!r}') from None
+    if arr.size != 1:
+        raise InvalidObservation(f'{what} must be a scalar, got shape {arr.shape}')
+    v = float(arr.reshape(()))
+    if not math.isfinite(v):
+        raise InvalidObservation(f'{what} must be finite, got {v!r}')
+    return v
+
+
+def _finite_tip(tip) -> np.ndarray:
+    try:
+        arr = np.asarray(tip, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidObservation(f'tip must be a pair of reals, got {tip!r}') from None
+    if arr.shape != (2,):
+        raise InvalidObservation(f'tip must have shape (2,), got {arr.shape}')
+    if not np.all(np.isfinite(arr)):
+        raise InvalidObservation(f'tip must be finite, got {arr.tolist()!r}')
+    return arr
+
+
+# --------------------------------------------------------------------------- the filter
+
+
+class ParticleFilter:
+    """Particle filter F with the decomposition F1 / F2 / F3 of the paper."""
+
+    def __init__(self, config: Optional[FilterConfig] = None,
+                 rng: Optional[np.random.Generator] = None):
+        """Create an uninitialized filter; ``rng`` is required (never the global RNG)."""
+        if config is None:
+            config = FilterConfig()
+        if not isinstance(config, FilterConfig):
+            raise TypeError('config must be a FilterConfig')
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError('rng must be a numpy.random.Generator (inject a seeded one)')
+        self.config = config
+        self.rng = rng
+        self._X = None
+        self._theta_estimator = ThetaEstimator(config.theta_fit_config())
+        self._last_fit = None
+        self._health = 0.0
+        self._ess = float(config.num_particles)
+        self._diverged = False
+        self._reinitialized = False
+        self._num_reinit = 0
+        self._peeled_since_tip = True
+        self._peeled_length = 0.0
+        self._sigma_beta = config.sigma_beta
+        self._nu_sum = 0.0
+        self._nu_n = 0
+        self._last_rotation = False
+        self.last_weights = None
+
+    # ------------------------------------------------------------------ properties
+
+    @property
+    def initialized(self) -> bool:
+        """Return True once the particles exist."""
+        return self._X is not None
+
+    @property
+    def num_particles(self) -> int:
+        """Return the number of particles N."""
+        return self.config.num_particles
+
+    @property
+    def particles(self) -> np.ndarray:
+        """Return a read-only (N, 5) view of the particles."""
+        self._require()
+        view = self._X.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def health_index(self) -> float:
+        """Health index z from the last F1 update (see health_index_from_likelihood)."""
+        return self._health
+
+    @property
+    def theta_estimator(self) -> ThetaEstimator:
+        """Return the auxiliary theta estimator (it holds the hinge history)."""
+        return self._theta_estimator
+
+    @property
+    def last_theta_fit(self) -> Optional[ThetaFit]:
+        """Return the last auxiliary theta fit, or None."""
+        return self._last_fit
+
+    def _require(self):
+        if self._X is None:
+            raise FilterNotInitialized('call ParticleFilter.initialize(tip, beta) first')
+
+    # ------------------------------------------------------------------ initialization
+
+    def initialize(self, tip, beta) -> None:
+        """
+        Draw the particles from the first observation and the priors.
+
+        phi ~ beta - pi + N(0, sigma_beta^2), r ~ N(prior_r_mean, prior_r_std^2)
+        (at least prior_r_min), H = tip - r u(phi) (consistent with eq. 6) and
+        theta = phi - pi/2 + U(-prior_psi_halfwidth, prior_psi_halfwidth).
+        """
+        tip = _finite_tip(tip)
+        beta = _finite_scalar(beta, 'beta')
+        cfg = self.config
+        n = cfg.num_particles
+        rng = self.rng
+        X = np.empty((n, STATE_DIM), order='F')
+        phi = wrap_angle(beta - math.pi + cfg.sigma_beta * rng.standard_normal(n))
+        r = np.maximum(cfg.prior_r_mean + cfg.prior_r_std * rng.standard_normal(n),
+                       cfg.prior_r_min)
+        X[:, PHI] = phi
+        X[:, R] = r
+        X[:, HX] = tip[0] - r * np.cos(phi)
+        X[:, HY] = tip[1] - r * np.sin(phi)
+        hw = cfg.prior_psi_halfwidth
+        X[:, THETA] = wrap_angle(phi - 0.5 * math.pi + rng.uniform(-hw, hw, n))
+        self._X = X
+        self._theta_estimator.reset()
+        self._last_fit = None
+        innov = wrap_angle(beta - X[:, PHI] - math.pi) / cfg.sigma_beta
+        self._health = health_index_from_likelihood(
+            np.exp(-0.5 * innov * innov), cfg.health_low, cfg.health_high)
+        self._ess = float(n)
+        self._diverged = False
+        self._reinitialized = False
+        self._num_reinit = 0
+        self._peeled_since_tip = True
+        self._peeled_length = 0.0
+        self._sigma_beta = cfg.sigma_beta
+        self._nu_sum = 0.0
+        self._nu_n = 0
+        self._last_rotation = False
+        self.last_weights = None
+
+    def set_particles(self, X) -> None:
+        """Replace the particles by a finite (N, 5) array (tests, warm starts)."""
+        X = np.array(X, dtype=float, order='F')
+        if X.shape != (self.config.num_particles, STATE_DIM):
+            raise ValueError(
+                f'particles must have shape ({self.config.num_particles}, 5), got {X.shape}')
+        if not np.all(np.isfinite(X)):
+            raise ValueError('particles must be finite')
+        if np.any(X[:, R] <= 0.0):
+            raise ValueError('particles must have r > 0')
+        self._X = X
+
+    # ------------------------------------------------------------------ prediction
+
+    def predict(self, action: Action) -> None:
+        """
+        Propagate the particles through the action plus process noise.
+
+        Peeling (s = 0): the exact closed form of eq. (3) per particle; then
+        Gaussian noise on h, r, phi and theta with std proportional to each
+        particle's peeled length dr (theta: the random walk of eq. 7).
+        Non-peeling (s = 1): phi += dphi + N(0, (process_phi_per_rad |dphi|)^2).
+        Resets the per-step ``diverged`` / ``reinitialized`` flags.
+        """
+        self._require()
+        if not isinstance(action, Action):
+            raise TypeError('action must be a strap_model.Action')
+        self._diverged = False
+        self._reinitialized = False
+        cfg = self.config
+        X = self._X
+        n = X.shape[0]
+        self._last_rotation = action.s != PEELING
+        if action.s == PEELING:
+            self._peeled_since_tip = True
+            self._X = self._predict_peel(X, action.alpha, action.d)
+        else:
+            std = cfg.process_phi_per_rad * abs(action.dphi)
+            noise = self.rng.standard_normal(n)
+            X[:, PHI] = _wrap(X[:, PHI] + action.dphi + std * noise)
+
+    def _predict_peel(self, X, alpha, d):
+        """Vectorized eq. (3) (as strap_model.peel_transition) plus process noise."""
+        cfg = self.config
+        n = X.shape[0]
+        th = X[:, THETA]
+        ph = X[:, PHI]
+        r = X[:, R]
+        cth = np.cos(th)
+        sth = np.sin(th)
+        vx = np.cos(ph)
+        vx *= r
+        vx += d * math.cos(alpha)
+        vy = np.sin(ph)
+        vy *= r
+        vy += d * math.sin(alpha)
+        num = vx * vx
+        num += vy * vy
+        num -= r * r
+        den = vx * cth
+        den += vy * sth
+        den += r
+        den *= 2.0
+        ok = den > _DEGENERATE_EPS * 2.0 * (r + d)
+        if ok.all():
+            dr = num / den
+        else:
+            dr = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
+        np.clip(dr, 0.0, cfg.max_peel_per_d * d, out=dr)
+        self._peeled_length += float(np.mean(dr))
+        # Four noise rows: peeled amount (moves H along theta and r together,
+        # the strap is inextensible), hinge offset normal to theta, theta, phi.
+        noise = self.rng.standard_normal((4, n))
+        out = np.empty((n, STATE_DIM), order='F')
+        phi = np.arctan2(vy - dr * sth, vx - dr * cth)
+        phi += (cfg.process_phi_per_m * dr) * noise[3]
+        out[:, PHI] = _wrap_small(phi)
+        ds = (cfg.process_r_per_m * dr) * noise[0]
+        ds += dr
+        np.maximum(ds, 0.0, out=ds)
+        dn = (cfg.process_h_per_m * dr) * noise[1]
+        out[:, HX] = X[:, HX] + ds * cth - dn * sth
+        out[:, HY] = X[:, HY] + ds * sth + dn * cth
+        out[:, R] = r + ds
+        theta = (cfg.process_theta_per_m * dr) * noise[2]
+        theta += th
+        fit = self._last_fit
+        if cfg.theta_curvature_feedforward and fit is not None and fit.curvature:
+            theta += fit.curvature * dr
+        out[:, THETA] = _wrap_small(theta)
+        return out
+
+    # ------------------------------------------------------------------ updates
+
+    def update_beta(self, beta) -> UpdateInfo:
+        """
+        F1, eq. (5): weight by beta, resample the phi column only.
+
+        Also computes the health index z from the unnormalized likelihoods
+        (peak 1) of the predicted particles, before resampling.
+        """
+        beta = _finite_scalar(beta, 'beta')
+        self._require()
+        cfg = self.config
+        X = self._X
+        if cfg.sigma_beta_adaptive and self._last_rotation:
+            self._adapt_sigma_beta(beta)
+        innov = _wrap(beta - math.pi - X[:, PHI])
+        innov *= 1.0 / self._sigma_beta
+        log_lik = innov * innov
+        log_lik *= -0.5
+        # Unnormalized Gaussian likelihood, peak 1 at zero innovation: the
+        # normalization of the health index thresholds (see
+        # health_index_from_likelihood).
+        lik = np.exp(log_lik)
+        self._health = health_index_from_likelihood(lik, cfg.health_low, cfg.health_high)
+        w, lse, max_ll = self._normalize(log_lik, lik)
+        if w is None:
+            self._reinit_beta(beta)
+            return self._info('beta', max_ll, lse, diverged=True)
+        idx = resample(w, self.rng, cfg.resampling)
+        X[:, PHI] = X[idx, PHI]
+        return self._info('beta', max_ll, lse)
+
+    def _adapt_sigma_beta(self, beta: float) -> None:
+        """
+        Innovation-based estimate of the beta noise (used after rotations only).
+
+        After a non-peeling action the prediction of phi is exact up to the
+        posterior spread P, so E[nu^2] = sigma_1^2 + P for the innovation nu of
+        the mean; sigma_1^2 is estimated as (w0 sigma0^2 + sum(nu^2 - P)) /
+        (w0 + n) with the configured sigma_beta as prior of weight w0.
+        """
+        cfg = self.config
+        phi = self._X[:, PHI]
+        nu = wrap_angle(beta - math.pi - float(circular_mean(phi)))
+        p = float(circular_std(phi)) ** 2
+        self._nu_sum += nu * nu - p
+        self._nu_n += 1
+        w0 = cfg.sigma_beta_prior_weight
+        var = (w0 * cfg.sigma_beta ** 2 + self._nu_sum) / (w0 + self._nu_n)
+        lo, hi = cfg.sigma_beta_min, cfg.sigma_beta_max
+        self._sigma_beta = float(np.clip(math.sqrt(max(var, 0.0)), lo, hi))
+
+    @property
+    def sigma_beta(self) -> float:
+        """Return the sigma_1 of eq. (5) in use (adapted when sigma_beta_adaptive)."""
+        return self._sigma_beta
+
+    def update_tip(self, tip) -> UpdateInfo:
+        """
+        F2, eq. (6): weight by the tip, resample h_x, h_y and r jointly.
+
+        phi and theta are untouched. The resulting hinge estimate (mean of
+        the particles' H) is appended to the auxiliary theta estimator.
+        """
+        tip = _finite_tip(tip)
+        self._require()
+        cfg = self.config
+        X = self._X
+        jitter = max(cfg.tip_jitter_min, cfg.tip_jitter_per_m * self._peeled_length)
+        if self._peeled_since_tip and jitter > 0.0:
+            self._jitter_along_strap(jitter)
+        r = X[:, R]
+        if cfg.tip_use_mean_phi:
+            phi = float(circular_mean(X[:, PHI]))
+            c, s = math.cos(phi), math.sin(phi)
+        else:
+            c, s = np.cos(X[:, PHI]), np.sin(X[:, PHI])
+        ex = tip[0] - X[:, HX] - r * c
+        ey = tip[1] - X[:, HY] - r * s
+        var_t = cfg.sigma_tip ** 2
+        et = ex * c + ey * s
+        en = ey * c - ex * s
+        maha = et * et * (1.0 / var_t)
+        if cfg.tip_phi_inflation > 0.0:
+            # The tip residual normal to the strap contains r * (phi error): inflate
+            # that axis of eq. (6)'s covariance by r^2 times the phi spread.
+            var_phi = float(circular_std(X[:, PHI])) ** 2
+            factor = 1.0 if cfg.tip_use_mean_phi else 2.0
+            var_n = var_t + (cfg.tip_phi_inflation * factor * var_phi) * r * r
+            # No log-determinant term: it would favour short r at every F2
+            # whatever the data (the inflation models the phi sample, not a
+            # property of the particle), and make repeated F2s drift.
+            log_lik = -0.5 * (maha + en * en / var_n)
+        else:
+            log_lik = -0.5 * (maha + en * en * (1.0 / var_t))
+        w, lse, max_ll = self._normalize(log_lik)
+        if w is None:
+            self._reinit_tip(tip)
+            info = self._info('tip', max_ll, lse, diverged=True)
+        else:
+            idx = resample(w, self.rng, cfg.resampling)
+            X[:, HX] = X[idx, HX]
+            X[:, HY] = X[idx, HY]
+            X[:, R] = X[idx, R]
+            info = self._info('tip', max_ll, lse)
+        X = self._X
+        H = X[:, [HX, HY]]
+        hinge = np.mean(H, axis=0)
+        # Uncertainty of this hinge estimate across the surface (what tilts the
+        # hinge track and so theta): the particle spread plus the common-mode
+        # error r * (phi error) that F2 inherits from F1's phi; that error is
+        # normal to the strap, so only its part sin(psi) crosses the surface.
+        phi_std = float(circular_std(X[:, PHI]))
+        dev = float(circular_mean(X[:, PHI] - X[:, THETA])) - 0.5 * math.pi
+        common = float(np.mean(X[:, R])) * phi_std * math.sin(dev)
+        hinge_std = math.sqrt(float(np.sum(np.var(H, axis=0))) + common * common)
+        self._theta_estimator.add(hinge, hinge_std, replace=not self._peeled_since_tip,
+                                  s=float(np.mean(X[:, R])))
+        self._peeled_since_tip = False
+        self._peeled_length = 0.0
+        return info
+
+    def _jitter_along_strap(self, std: float) -> None:
+        """Shift H and r along each particle's strap direction, keeping its tip (F2)."""
+        X = self._X
+        n = X.shape[0]
+        delta = std * self.rng.standard_normal(n)
+        delta = np.maximum(delta, self.config.prior_r_min - X[:, R])
+        X[:, HX] -= delta * np.cos(X[:, PHI])
+        X[:, HY] -= delta * np.sin(X[:, PHI])
+        X[:, R] += delta
+
+    def update_theta(self, theta_obs, sigma) -> UpdateInfo:
+        """
+        F3, eq. (7): weight theta by N(theta_obs, sigma^2 + sigma_theta^2), resample theta.
+
+        Then roughen theta (Gordon et al.): add N(0, s^2) with
+        s = max(roughening_k * E * N^(-1/roughening_dim), roughening_min_std),
+        E the range of the resampled theta around its circular mean.
+        """
+        theta_obs = _finite_scalar(theta_obs, 'theta_obs')
+        sigma = _finite_scalar(sigma, 'sigma')
+        if sigma < 0.0:
+            raise InvalidObservation(f'sigma must be >= 0, got {sigma!r}')
+        self._require()
+        cfg = self.config
+        X = self._X
+        std = math.sqrt(sigma * sigma + cfg.sigma_theta ** 2)
+        innov = wrap_angle(X[:, THETA] - theta_obs) * (1.0 / std)
+        log_lik = -0.5 * innov * innov
+        w, lse, max_ll = self._normalize(log_lik)
+        if w is None:
+            self._reinit_theta(theta_obs, std)
+            return self._info('theta', max_ll, lse, diverged=True)
+        idx = resample(w, self.rng, cfg.resampling)
+        theta = X[idx, THETA]
+        center = float(circular_mean(theta))
+        dev = wrap_angle(theta - center)
+        spread = float(np.max(dev) - np.min(dev))
+        n = X.shape[0]
+        s = max(cfg.roughening_k * spread * n ** (-1.0 / cfg.roughening_dim),
+                cfg.roughening_min_std)
+        X[:, THETA] = wrap_angle(theta + s * self.rng.standard_normal(n))
+        return self._info('theta', max_ll, lse)
+
+    def run_theta_estimator(self) -> Optional[UpdateInfo]:
+        """
+        Fit theta on the hinge history (line/arc) and run F3 with it.
+
+        Returns None (and changes no particle) when the history has fewer
+        than 2 usable hinge estimates or the fit's sigma exceeds
+        ``theta_fit_max_sigma`` (an uninformative fit would only add noise,
+        and repeated fits of overlapping histories are not independent).
+        """
+        self._require()
+        hinge = np.mean(self._X[:, [HX, HY]], axis=0)
+        fit = self._theta_estimator.fit(hinge)
+        if fit is None:
+            return None
+        self._last_fit = fit
+        if fit.sigma > self.config.theta_fit_max_sigma:
+            return None
+        return self.update_theta(fit.theta, fit.sigma)
+
+    def step(self, action: Action, beta, tip=None) -> UpdateInfo:
+        """
+        Predict with the action, then F1 (and F2 when a tip is given).
+
+        Per the paper, pass the tip only after non-peeling actions. All
+        observations are validated before the particles change.
+        """
+        beta = _finite_scalar(beta, 'beta')
+        if tip is not None:
+            tip = _finite_tip(tip)
+        self.predict(action)
+        info = self.update_beta(beta)
+        if tip is not None:
+            info = self.update_tip(tip)
+        return info
+
+    # ------------------------------------------------------------------ estimate
+
+    def estimate(self) -> Estimate:
+        """Summarize the (equally weighted) particles."""
+        self._require()
+        X = self._X
+        mean = np.mean(X, axis=0)
+        std = np.std(X, axis=0)
+        ang = X[:, [THETA, PHI]]
+        mean[[THETA, PHI]] = circular_mean(ang, axis=0)
+        std[[THETA, PHI]] = circular_std(ang, axis=0)
+        dev = X[:, PHI] - X[:, THETA] - 0.5 * math.pi
+        return Estimate(mean=mean, std=std, health_index=self._health, ess=self._ess,
+                        num_particles=X.shape[0], diverged=self._diverged,
+                        reinitialized=self._reinitialized,
+                        psi=float(circular_mean(dev)),
+                        num_reinitializations=self._num_reinit, theta_fit=self._last_fit)
+
+    # ------------------------------------------------------------------ internals
+
+    def _normalize(self, log_lik, lik=None):
+        """
+        Normalize log-likelihoods; (None, -inf, max) when the weights vanished.
+
+        The weights have vanished when the best particle's log-likelihood is
+        below ``divergence_log_likelihood`` (or is not finite). Otherwise
+        w = exp(log_lik - max) / sum, computed with log-sum-exp; when ``lik``
+        = exp(log_lik) is given it is reused (no underflow problem: its peak
+        is >= exp(divergence_log_likelihood)).
+        """
+        max_ll = float(np.max(log_lik))
+        if not max_ll >= self.config.divergence_log_likelihood:
+            self.last_weights = None
+            return None, -math.inf, max_ll
+        if lik is not None and max_ll > -700.0:
+            total = float(np.sum(lik))
+            w = lik / total
+            lse = math.log(total)
+        else:
+            w, lse = normalize_log_weights(log_lik)
+        self.last_weights = w
+        self._ess = effective_sample_size(w)
+        return w, lse, max_ll
+
+    def _info(self, kind, max_ll, lse, diverged=False) -> UpdateInfo:
+        n = self._X.shape[0]
+        if diverged:
+            self._diverged = True
+            self._reinitialized = True
+            self._num_reinit += 1
+            self._ess = 0.0
+        log_ev = lse - math.log(n) if math.isfinite(lse) else -math.inf
+        return UpdateInfo(kind=kind, ess=self._ess, ess_fraction=self._ess / n,
+                          max_log_likelihood=max_ll, log_evidence=log_ev,
+                          health_index=self._health, diverged=diverged,
+                          reinitialized=diverged)
+
+    def _mean_state(self) -> np.ndarray:
+        X = self._X
+        m = np.mean(X, axis=0)
+        m[[THETA, PHI]] = circular_mean(X[:, [THETA, PHI]], axis=0)
+        return m
+
+    def _reinit_beta(self, beta: float) -> None:
+        """Re-draw around the last good estimate, with phi from the current beta."""
+        cfg = self.config
+        rng = self.rng
+        X = self._X
+        n = X.shape[0]
+        m = self._mean_state()
+        tip = np.mean(tip_position(X), axis=0)
+        phi = wrap_angle(beta - math.pi + self._sigma_beta * rng.standard_normal(n))
+        r = np.maximum(m[R] + cfg.reinit_r_std * rng.standard_normal(n), cfg.prior_r_min)
+        X[:, PHI] = phi
+        X[:, R] = r
+        X[:, HX] = tip[0] - r * np.cos(phi)
+        X[:, HY] = tip[1] - r * np.sin(phi)
+        X[:, THETA] = wrap_angle(m[THETA] + cfg.reinit_theta_std * rng.standard_normal(n))
+
+    def _reinit_tip(self, tip: np.ndarray) -> None:
+        """Re-draw h and r around the last good r, consistent with the current tip."""
+        cfg = self.config
+        X = self._X
+        n = X.shape[0]
+        m = self._mean_state()
+        r = np.maximum(m[R] + cfg.reinit_r_std * self.rng.standard_normal(n), cfg.prior_r_min)
+        X[:, R] = r
+        X[:, HX] = tip[0] - r * np.cos(X[:, PHI])
+        X[:, HY] = tip[1] - r * np.sin(X[:, PHI])
+
+    def _reinit_theta(self, theta_obs: float, std: float) -> None:
+        """Re-draw theta around the auxiliary observation."""
+        X = self._X
+        n = X.shape[0]
+        X[:, THETA] = wrap_angle(theta_obs + std * self.rng.standard_normal(n))
