@@ -13,7 +13,12 @@ velcro_controller:
     guard_enabled: true
     guard_margin_deg: 10.0           # extra margin the guard keeps from the zone
     guard_curvature: 10.0            # assumed max |surface curvature| (1/m) widening eq. (3)
-    guard_max_peel: 0.05             # a particle predicting a larger peel increment is at risk (m)
+    guard_max_peel: 0.03             # a particle predicting a larger peel increment is at risk (m)
     guard_risk: 0.05                 # largest particle fraction at risk allowed for a peel
-    guard_min_step: 0.0005           # shortest step the guard may shorten a peel to (m)
-    guard_max_explorations: 2        # forced explorations in a row before it gives up
+    guard_min_step: 0.001            # shortest step the guard may shorten a peel to (m)
+    guard_explore_baseline: 0.03     # explore instead of a risky peel once r grew this much (m)
+    guard_samples: 250               # particles (every k-th) the guard predicts
+    bend_compensation: true          # guard: offset theta by the peel gain F2 observes
+    bend_gain: 0.4                   # smoothing weight of a new gain measurement
+    bend_deadband: 0.25              # relative gain error ignored
+    bend_max_deg: 45.0               # largest offset one measurement asks for

@@ -1,0 +1,281 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Tests of Algorithm 1, the Full-Obs baseline, the forbidden zone and the guard."""
+
+from dataclasses import dataclass, replace
+import math
+
+import numpy as np
+import pytest
+from velcro_controller.planner import (
+    forbidden_zone, FullObsPlanner, HeuristicPlanner, load_planner_yaml, PlannerConfig)
+
+
+@dataclass
+class StubEstimate:
+    """The fields of the filter's Estimate the planner reads."""
+
+    mean: np.ndarray
+    health_index: float = 0.0
+    diverged: bool = False
+    reinitialized: bool = False
+
+
+def est(theta, phi, z=0.0, r=0.2):
+    return StubEstimate(np.array([0.1, 0.02, theta, phi, r]), z)
+
+
+def test_algorithm1_sequence_with_exploration():
+    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(0))
+    theta, phi = 0.3, 0.3 + math.radians(70.0)
+    # 1. reorient: A = [0, 0, 1, pi/2 - (phi - theta)], then F1 and F2.
+    step = planner.next_step(est(theta, phi))
+    assert step.phase == 'reorient'
+    assert step.action.s == 1 and step.action.d == 0.0
+    assert step.action.dphi == pytest.approx(math.radians(20.0))
+    assert step.updates == ('F1', 'F2') and not step.run_theta_estimator
+    # 2. peel: A = [theta + pi/4, 1 cm, 0, 0], then F1 only.
+    phi = theta + math.pi / 2
+    step = planner.next_step(est(theta, phi))
+    assert step.phase == 'peel' and step.action.s == 0
+    assert step.action.alpha == pytest.approx(theta + math.pi / 4)
+    assert step.action.d == pytest.approx(0.01)
+    assert step.updates == ('F1',)
+    # 3. z = 1 forces s = 1: explore A = [0, 0, 1, -pi/4], F1, F2, theta estimator, F3.
+    step = planner.next_step(est(theta, phi, z=1.0))
+    assert step.phase == 'explore' and step.action.s == 1
+    assert step.action.dphi == pytest.approx(-math.pi / 4)
+    assert step.updates == ('F1', 'F2', 'F3') and step.run_theta_estimator
+    # 4. back at the top of the loop: reorient by +pi/4.
+    step = planner.next_step(est(theta, phi - math.pi / 4))
+    assert step.phase == 'reorient'
+    assert step.action.dphi == pytest.approx(math.pi / 4)
+
+
+def test_algorithm1_no_exploration_when_z_is_zero_and_aligned():
+    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(1))
+    theta = -0.4
+    phi = theta + math.pi / 2
+    phases = [planner.next_step(est(theta, phi, z=0.0)).phase for _ in range(6)]
+    # Aligned within tolerance: no reorientation; z = 0 never explores.
+    assert phases == ['peel'] * 6
+
+
+def test_exploration_draw_uses_injected_generator():
+    z = 0.5
+    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(42))
+    reference = np.random.default_rng(42)
+    theta = 0.1
+    phi = theta + math.pi / 2
+    step = planner.next_step(est(theta, phi, z=z))
+    assert step.phase == 'peel'
+    explored = 0
+    for _ in range(40):
+        # After each peel the planner draws once: explore if rand() < z.
+        expect_explore = reference.random() < z
+        step = planner.next_step(est(theta, phi, z=z))
+        if expect_explore:
+            explored += 1
+            assert step.phase == 'explore'
+            # The loop then starts with a reorientation back to pi/2, then peels.
+            step = planner.next_step(est(theta, phi - math.pi / 4, z=z))
+            assert step.phase == 'reorient'
+            step = planner.next_step(est(theta, phi, z=z))
+        assert step.phase == 'peel'
+    assert 5 < explored < 35
+
+
+def test_same_seed_same_actions():
+    def run(seed):
+        planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(seed))
+        return [planner.next_step(est(0.2, 0.2 + math.pi / 2, z=0.3)).phase
+                for _ in range(50)]
+
+    assert run(3) == run(3)
+
+
+def test_divergence_flag_forces_exploration():
+    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(0))
+    e = est(0.0, math.pi / 2)
+    assert planner.next_step(e).phase == 'peel'
+    e.diverged = True
+    assert planner.next_step(e).phase == 'explore'
+
+
+def test_forbidden_zone_rule():
+    deg = math.radians
+    assert forbidden_zone(deg(4.9), 0.0)
+    assert not forbidden_zone(deg(5.1), 0.0)
+    assert not forbidden_zone(deg(174.9), 0.0)
+    assert forbidden_zone(deg(175.1), 0.0)
+    assert forbidden_zone(deg(-10.0), 0.0)          # folded over the attached part
+    assert forbidden_zone(deg(185.0), 0.0)          # wraps to -175
+    assert not forbidden_zone(deg(90.0 + 360.0), 0.0)
+    assert not forbidden_zone(deg(30.0) + 1.0, 1.0)
+    assert forbidden_zone(deg(12.0), 0.0, margin_deg=15.0)
+    mask = forbidden_zone(np.radians([1.0, 90.0, 179.0]), np.zeros(3))
+    assert mask.tolist() == [True, False, True]
+    with pytest.raises(ValueError):
+        forbidden_zone(0.0, 0.0, margin_deg=-1.0)
+
+
+def _guard_case(fraction_risky, risky_theta_deg=60.0, risky_r=0.01, n=100):
+    parts = np.tile(np.array([0.0, 0.0, 0.0, math.pi / 2, 0.2]), (n, 1))
+    k = int(round(fraction_risky * n))
+    parts[:k, 2] = math.radians(risky_theta_deg)
+    parts[:k, 4] = risky_r
+    return est(0.0, math.pi / 2), parts
+
+
+def test_guard_shortens_the_step():
+    # 20 % of the particles (theta 60 deg above the mean, r = 1 cm) would end at
+    # phi - theta = 9.7 deg after a 1 cm peel (inside 5 + 10 deg) but 17.9 deg
+    # after 5 mm: the guard halves the step.
+    e, parts = _guard_case(0.2)
+    planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(0))
+    step = planner.next_step(e, parts)
+    assert step.phase == 'peel' and step.guarded
+    assert step.action.d == pytest.approx(0.005)
+    assert planner.guard_stats.shortened == 1
+    # Without the guard the full step is commanded.
+    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(0))
+    step = planner.next_step(e, parts)
+    assert step.phase == 'peel' and not step.guarded
+    assert step.action.d == pytest.approx(0.01)
+
+
+def test_guard_explores_when_the_hinge_track_is_long_enough():
+    # Half of the particles say the strap is folded back (phi - theta = 170 deg):
+    # no step is safe.
+    e, parts = _guard_case(0.5, risky_theta_deg=-80.0, risky_r=0.2)
+    planner = HeuristicPlanner(PlannerConfig(guard_explore_baseline=0.03),
+                               np.random.default_rng(0))
+    # First call: no hinge track since the start, so the guard peels its shortest step.
+    step = planner.next_step(e, parts)
+    assert (step.phase, step.guarded) == ('peel', True)
+    assert step.action.d == pytest.approx(PlannerConfig().guard_min_step)
+    assert planner.guard_stats.gave_up == 1
+    # 4 cm later (>= the 3 cm baseline) it explores instead: F1, F2, theta estimator, F3.
+    e.mean[4] += 0.04
+    step = planner.next_step(e, parts)
+    assert (step.phase, step.guarded) == ('explore', True)
+    assert step.updates == ('F1', 'F2', 'F3') and step.run_theta_estimator
+    assert planner.guard_stats.explorations == 1
+    # Right after the exploration the track has not grown: shortest step again.
+    e.mean[3] = e.mean[2] + math.pi / 2
+    step = planner.next_step(e, parts)
+    assert step.phase == 'peel' and step.guarded
+    # Weighted: the risky particles carry no weight, so the full step is fine.
+    weights = np.where(np.arange(len(parts)) < 50, 1e-6, 1.0)
+    planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(0))
+    step = planner.next_step(e, parts, weights)
+    assert step.phase == 'peel' and step.action.d == pytest.approx(0.01)
+
+
+def test_guard_flags_run_away_peels():
+    # Near phi - theta = 175 deg a 1 cm tip move peels decimetres (eq. 3): at risk.
+    planner = HeuristicPlanner(PlannerConfig(guard_margin_deg=0.0, guard_curvature=0.0),
+                               np.random.default_rng(0))
+    state = np.array([0.0, 0.0, 0.0, math.radians(170.0), 0.1])
+    alpha = math.radians(125.0)    # 45 deg below the strap, as after a wrong reorientation
+    assert planner.peel_risk(state, None, None, alpha, 0.01) == 1.0
+    assert planner.peel_risk(state, None, None, alpha, 0.0005) == 0.0
+
+
+def test_full_obs_reorients_exactly_then_peels_on_the_bisector():
+    planner = FullObsPlanner(PlannerConfig())
+    theta = 0.7
+    state = np.array([0.1, 0.0, theta, theta + 1.2, 0.1])
+    step = planner.next_step(state)
+    assert step.phase == 'reorient' and step.updates == ()
+    assert step.action.dphi == pytest.approx(math.pi / 2 - 1.2, abs=1e-12)
+    state[3] = theta + math.pi / 2
+    step = planner.next_step(state)
+    assert step.phase == 'peel'
+    assert step.action.alpha == pytest.approx(theta + math.pi / 4)
+    assert step.action.d == pytest.approx(0.01)
+    with pytest.raises(ValueError):
+        planner.next_step(np.array([0.0, 0.0, np.nan, 0.0, 0.1]))
+
+
+@pytest.mark.parametrize('kwargs, field', [
+    ({'step_length': 0.0}, 'step_length'),
+    ({'step_length': float('nan')}, 'step_length'),
+    ({'peel_offset': math.pi}, 'peel_offset'),
+    ({'explore_dphi': 0.0}, 'explore_dphi'),
+    ({'reorient_tolerance': -0.1}, 'reorient_tolerance'),
+    ({'guard_risk': 1.5}, 'guard_risk'),
+    ({'guard_min_step': 0.02}, 'guard_min_step'),
+    ({'guard_explore_baseline': -0.1}, 'guard_explore_baseline'),
+    ({'guard_curvature': float('inf')}, 'guard_curvature'),
+    ({'guard_enabled': 'yes'}, 'guard_enabled'),
+    ({'forbidden_margin_deg': 50.0}, 'forbidden_margin_deg'),
+])
+def test_config_validation(kwargs, field):
+    with pytest.raises((ValueError, TypeError), match=field):
+        PlannerConfig(**kwargs)
+
+
+def test_config_from_dict_and_yaml(tmp_path):
+    cfg = PlannerConfig.from_dict({'step_length': 0.005, 'reorient_tolerance_deg': 2.0})
+    assert cfg.step_length == 0.005
+    assert cfg.reorient_tolerance == pytest.approx(math.radians(2.0))
+    with pytest.raises(ValueError, match='unknown'):
+        PlannerConfig.from_dict({'bogus': 1})
+    path = tmp_path / 'planner.yaml'
+    path.write_text('velcro_controller:\n  ros__parameters:\n    guard_enabled: false\n')
+    assert load_planner_yaml(str(path)).guard_enabled is False
+    path.write_text('other: {}\n')
+    with pytest.raises(ValueError, match='ros__parameters'):
+        load_planner_yaml(str(path))
+    assert replace(cfg, guard_enabled=False).guard_enabled is False
+
+
+def test_shipped_planner_yaml_loads():
+    import os
+    here = os.path.dirname(os.path.abspath(__file__))
+    path = os.path.join(here, '..', '..', '..', 'config', 'planner.yaml')
+    if not os.path.isfile(path):
+        pytest.skip('config/planner.yaml not present')
+    assert isinstance(load_planner_yaml(path), PlannerConfig)
+
+
+def test_planner_needs_injected_rng():
+    with pytest.raises(ValueError):
+        HeuristicPlanner(PlannerConfig())
+    with pytest.raises(TypeError):
+        HeuristicPlanner(PlannerConfig(), rng=np.random.RandomState(0))
+    planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(0))
+    with pytest.raises(ValueError):
+        planner.next_step(StubEstimate(np.array([0.0, 0.0, np.inf, 0.0, 0.1])))
+
+
+def _two_peels_then_f2(planner, r0, r_reported):
+    """Two aligned peels, a reorientation (F1 + F2), then F2 reports ``r_reported``."""
+    e = est(0.0, math.pi / 2, r=r0)
+    assert planner.next_step(e).phase == 'peel'
+    assert planner.next_step(est(0.0, math.pi / 2, r=r0)).phase == 'peel'   # z = 0
+    assert planner.next_step(est(0.0, math.pi / 2 - 0.1, r=r0)).phase == 'reorient'
+    return planner.next_step(est(0.0, math.pi / 2, r=r_reported))
+
+
+def test_bend_compensation_offsets_theta_when_the_strap_peels_too_fast():
+    planner = HeuristicPlanner(PlannerConfig(guard_curvature=0.0), np.random.default_rng(0))
+    # Each 1 cm peel at phi - theta = 90 deg should peel 7.07 mm; F2 reports twice that:
+    # gain 1.41 -> cos(psi) = 0.707 / 1.41 - 1 -> psi = 120 deg, theta 30 deg lower.
+    step = _two_peels_then_f2(planner, 0.2, 0.2 + 2 * 2 * 0.00707)
+    assert planner.theta_offset == pytest.approx(0.4 * math.radians(30.0), abs=0.02)
+    # The planner now acts on theta - offset: it peels below the raw estimate's
+    # bisector and then reorients phi down by the offset.
+    offset = planner.theta_offset
+    assert step.phase == 'peel'
+    assert step.action.alpha == pytest.approx(math.pi / 4 - offset)
+    step = planner.next_step(est(0.0, math.pi / 2, r=0.23))
+    assert step.phase == 'reorient' and step.action.dphi == pytest.approx(-offset)
+
+
+def test_bend_compensation_ignores_small_errors_and_is_off_without_guard():
+    for cfg, factor in ((PlannerConfig(), 1.1), (PlannerConfig(guard_enabled=False), 2.0),
+                        (PlannerConfig(bend_compensation=False), 2.0)):
+        planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+        _two_peels_then_f2(planner, 0.2, 0.2 + 2 * factor * 0.00707)
+        assert planner.theta_offset == 0.0

@@ -1,0 +1,513 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+Peeling controllers: Algorithm 1 of the paper and the Full-Obs baseline.
+
+Two planners share one small interface, ``next_step(...) -> PlannedStep``, so
+that a closed loop in Python and a ROS node can drive them the same way:
+
+* :class:`HeuristicPlanner` is Algorithm 1 (Velcro Peeling Controller) acting
+  on the particle filter's estimate only.  Each iteration is
+
+  1. *reorient*: if ``|phi - theta - pi/2| > tolerance`` the non-peeling
+     action ``A = [0, 0, 1, pi/2 - (phi - theta)]`` (eq. 2), then F1 and F2;
+  2. *peel*: ``A = [theta + pi/4, d, 0, 0]``, then F1 only;
+  3. *decide*: the health index z of that F1 update, ``s = 1`` if
+     ``rand() < z`` (injected :class:`numpy.random.Generator`);
+  4. *explore* (if ``s = 1``): ``A = [0, 0, 1, -pi/4]``, then F1 and F2, the
+     auxiliary theta estimator and F3.
+
+* :class:`FullObsPlanner` is the Full-Obs baseline of Sec. IV-B: the same
+  fixed-length straight-line actions, computed from the true state, reorienting
+  exactly to ``phi - theta = pi/2`` before every peel at ``alpha = theta +
+  pi/4``.
+
+An optional look-ahead guard (:class:`PlannerConfig` ``guard_enabled``,
+beyond the paper) predicts, with the estimator's own peeling model (eq. 3,
+:func:`velcro_estimator.strap_model.peel_increment`) applied to the estimate
+and to every particle, whether the commanded peel would end in (or near) the
+forbidden zone of Sec. IV-C -- widening eq. (3)'s prediction, which keeps
+theta, by an assumed maximum surface curvature times the predicted peel
+increment, and flagging run-away peels (a 1 cm tip move that peels
+centimetres, as happens near phi - theta = 180 deg).  When more than
+``guard_risk`` of the particles are at risk it halves the step (down to
+``guard_min_step``), or explores (step 4) instead when the hinge has moved
+``guard_explore_baseline`` since the last exploration.  Its second part, the
+bend compensation, compares the peel the model predicted with the peel F2 then
+reports: on a surface bending away (a corner) the strap peels faster than
+predicted, which by eq. (3)'s peel gain means the true ``phi - theta`` is
+larger than the estimate's; the planner then acts on ``theta - offset``.
+With the guard off the planner is Algorithm 1 exactly as written.
+
+All angles are radians and lengths metres (REP 103).  The module never imports
+rclpy, message packages or the simulator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA
+
+HALF_PI = 0.5 * math.pi
+
+F1 = 'F1'
+F2 = 'F2'
+F3 = 'F3'
+
+REORIENT = 'reorient'
+PEEL = 'peel'
+EXPLORE = 'explore'
+
+
+def wrap_angle(angle):
+    """Wrap an angle (scalar or array) to [-pi, pi)."""
+    return (np.asarray(angle, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def relative_angle(phi, theta):
+    """Return ``phi - theta`` wrapped to [-pi, pi): the peeling angle of eq. (8)."""
+    return wrap_angle(np.asarray(phi, dtype=float) - np.asarray(theta, dtype=float))
+
+
+def forbidden_zone(phi, theta, margin_deg: float = 5.0):
+    """
+    Return True where ``phi - theta`` lies in the forbidden zone (Sec. IV-C).
+
+    The zone is ``phi - theta < margin`` or ``> 180 deg - margin`` with the
+    difference wrapped to [-180, 180) degrees, so a peeled part folded back
+    over the attached part (negative angles) is forbidden too.  Works on
+    scalars (returns ``bool``) and arrays (returns a boolean array).
+    """
+    if not math.isfinite(margin_deg) or not 0.0 <= margin_deg < 90.0:
+        raise ValueError(f'margin_deg must be in [0, 90), got {margin_deg!r}')
+    margin = math.radians(margin_deg)
+    psi = relative_angle(phi, theta)
+    inside = (psi < margin) | (psi > math.pi - margin)
+    if inside.ndim == 0:
+        return bool(inside)
+    return inside
+
+
+@dataclass(frozen=True)
+class PlannedStep:
+    """
+    One commanded action and the filter work the loop must do after it.
+
+    ``updates`` lists the filter updates in order (``'F1'`` beta, ``'F2'``
+    tip, ``'F3'`` theta); ``run_theta_estimator`` asks the loop to run the
+    auxiliary theta estimator before F3 and feed its result to F3.
+    """
+
+    action: Action
+    updates: Tuple[str, ...]
+    run_theta_estimator: bool = False
+    phase: str = PEEL
+    guarded: bool = False
+
+    @property
+    def is_peel(self) -> bool:
+        return int(self.action.s) == 0
+
+
+def _check_range(name: str, value: float, low: float, high: float,
+                 low_open: bool = False, high_open: bool = False) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise TypeError(f'PlannerConfig.{name} must be a number, got {value!r}')
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f'PlannerConfig.{name} must be finite, got {value!r}')
+    below = value <= low if low_open else value < low
+    above = value >= high if high_open else value > high
+    if below or above:
+        lb = '(' if low_open else '['
+        hb = ')' if high_open else ']'
+        raise ValueError(
+            f'PlannerConfig.{name} = {value!r} is outside {lb}{low:g}, {high:g}{hb}')
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """
+    Every tunable of the planners, SI units, validated on construction.
+
+    Fields (SI units):
+
+        step_length: d of the peeling action, metres (Algorithm 1: 1 cm).
+        peel_offset: alpha - theta of the peeling action (Algorithm 1: pi/4).
+        explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4).
+        reorient_tolerance: |phi - theta - pi/2| above which the heuristic
+            reorients (Algorithm 1's "phi - theta != pi/2" with estimates).
+        full_obs_tolerance: the same threshold for the Full-Obs baseline.
+        forbidden_margin_deg: half-width of the forbidden zone (5 deg).
+        guard_enabled: switch the look-ahead guard on or off.
+        guard_margin_deg: extra margin the guard keeps from the zone.
+        guard_risk: largest particle weight fraction predicted inside the
+            guarded zone that the guard accepts for a peel.
+        guard_min_step: shortest peel the guard may shorten a step to, m.
+        guard_explore_baseline: when the full step is at risk and the
+            estimated peeled length grew by at least this much (m) since the
+            last exploration, explore (F1, F2, theta estimator, F3: the hinge
+            track is then long enough for the theta fit) instead of peeling a
+            shortened step; 0 disables these explorations.
+        guard_samples: particles (every k-th) the guard predicts; the risk
+            is a fraction, so a few hundred resolve ``guard_risk`` well.
+        bend_compensation: part of the guard: compare the peel the model
+            predicted (eq. 3, the sum of the predicted dr since the last F2
+            update) with the change of the estimated r that F2 then reports.
+            A surface bending away (a corner) makes the strap peel faster
+            than predicted, the sign that the true phi - theta is larger than
+            the estimate; inverting the peel gain ``dr/d = sin(peel_offset) /
+            (1 + cos(phi - theta))`` gives that angle, and the planner offsets
+            its theta by the (smoothed) difference.
+        bend_gain: smoothing of the offset (weight of a new measurement).
+        bend_deadband: relative gain error ignored (noise of F2's r).
+        bend_max_deg: largest offset a measurement may ask for.
+        guard_curvature: largest |surface curvature| (1/m) the guard assumes
+            when it widens eq. (3)'s prediction (theta is kept by eq. 3): a
+            particle peeling dr may end with phi - theta off by up to
+            ``guard_curvature * dr`` either way.
+        guard_max_peel: largest peel increment dr (m) a particle may predict
+            for the step: eq. (3) assumes a locally straight surface, and the
+            increment grows as 1 / (1 + cos(phi - theta)), so near 180 deg a
+            1 cm tip move can peel decimetres at once.
+        explore_on_divergence: explore when the estimate says the filter
+            diverged or was re-initialized (beyond Algorithm 1).
+    """
+
+    step_length: float = 0.01
+    peel_offset: float = math.pi / 4.0
+    explore_dphi: float = -math.pi / 4.0
+    reorient_tolerance: float = math.radians(0.5)
+    full_obs_tolerance: float = 1e-9
+    forbidden_margin_deg: float = 5.0
+    guard_enabled: bool = True
+    guard_margin_deg: float = 10.0
+    guard_risk: float = 0.05
+    guard_min_step: float = 0.001
+    guard_explore_baseline: float = 0.03
+    guard_samples: int = 250
+    bend_compensation: bool = True
+    bend_gain: float = 0.4
+    bend_deadband: float = 0.25
+    bend_max_deg: float = 45.0
+    guard_curvature: float = 10.0
+    guard_max_peel: float = 0.03
+    explore_on_divergence: bool = True
+
+    def __post_init__(self) -> None:
+        _check_range('step_length', self.step_length, 0.0, 0.1, low_open=True)
+        _check_range('peel_offset', self.peel_offset, 0.0, HALF_PI,
+                     low_open=True, high_open=True)
+        _check_range('explore_dphi', self.explore_dphi, -HALF_PI, HALF_PI)
+        if self.explore_dphi == 0.0:
+            raise ValueError('PlannerConfig.explore_dphi must be non-zero')
+        _check_range('reorient_tolerance', self.reorient_tolerance, 0.0, math.pi / 4.0)
+        _check_range('full_obs_tolerance', self.full_obs_tolerance, 0.0, math.pi / 4.0)
+        _check_range('forbidden_margin_deg', self.forbidden_margin_deg, 0.0, 45.0,
+                     high_open=True)
+        _check_range('guard_margin_deg', self.guard_margin_deg, 0.0, 45.0)
+        if self.forbidden_margin_deg + self.guard_margin_deg >= 90.0:
+            raise ValueError('PlannerConfig: forbidden_margin_deg + guard_margin_deg must be '
+                             '< 90')
+        _check_range('guard_risk', self.guard_risk, 0.0, 1.0, high_open=True)
+        _check_range('guard_min_step', self.guard_min_step, 0.0, self.step_length,
+                     low_open=True)
+        _check_range('guard_curvature', self.guard_curvature, 0.0, 1000.0)
+        _check_range('guard_max_peel', self.guard_max_peel, 0.0, 1.0, low_open=True)
+        for name in ('guard_enabled', 'explore_on_divergence', 'bend_compensation'):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise TypeError(f'PlannerConfig.{name} must be a bool, got '
+                                f'{getattr(self, name)!r}')
+        _check_range('guard_explore_baseline', self.guard_explore_baseline, 0.0, 1.0)
+        _check_range('bend_gain', self.bend_gain, 0.0, 1.0)
+        _check_range('bend_deadband', self.bend_deadband, 0.0, 10.0)
+        _check_range('bend_max_deg', self.bend_max_deg, 0.0, 90.0)
+        if (isinstance(self.guard_samples, bool)
+                or not isinstance(self.guard_samples, (int, np.integer))
+                or self.guard_samples < 1):
+            raise ValueError(
+                f'PlannerConfig.guard_samples must be an int >= 1, got {self.guard_samples!r}')
+
+    @classmethod
+    def from_dict(cls, params: dict) -> 'PlannerConfig':
+        """
+        Build from a flat dict (e.g. the ``ros__parameters`` of planner.yaml).
+
+        Keys ending in ``_deg`` that have a radian field (``peel_offset_deg``,
+        ``explore_dphi_deg``, ``reorient_tolerance_deg``) are converted.
+        Unknown keys raise ``ValueError``.
+        """
+        names = set(cls.__dataclass_fields__)
+        kwargs = {}
+        for key, value in dict(params).items():
+            if key in names:
+                kwargs[key] = value
+            elif key.endswith('_deg') and key[:-4] in names:
+                kwargs[key[:-4]] = math.radians(float(value))
+            else:
+                raise ValueError(f'PlannerConfig: unknown parameter {key!r}')
+        return cls(**kwargs)
+
+
+def load_planner_yaml(path: str, node: str = 'velcro_controller') -> PlannerConfig:
+    """Read a ROS 2 parameter file (``node: ros__parameters: {...}``)."""
+    import yaml
+
+    with open(path, 'r', encoding='utf-8') as stream:
+        data = yaml.safe_load(stream) or {}
+    try:
+        params = data[node]['ros__parameters']
+    except (KeyError, TypeError):
+        raise ValueError(f'{path}: expected "{node}: ros__parameters: {{...}}"') from None
+    try:
+        return PlannerConfig.from_dict(params)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f'{path}: {err}') from None
+
+
+def _weighted_fraction(mask: np.ndarray, weights: Optional[np.ndarray]) -> float:
+    if weights is None:
+        return float(np.mean(mask))
+    w = np.asarray(weights, dtype=float)
+    total = float(np.sum(w))
+    if not math.isfinite(total) or total <= 0.0:
+        return float(np.mean(mask))
+    return float(np.sum(w[mask]) / total)
+
+
+@dataclass
+class GuardStats:
+    """Counters of what the look-ahead guard did during an episode."""
+
+    checks: int = 0
+    shortened: int = 0
+    explorations: int = 0
+    gave_up: int = 0
+
+
+class HeuristicPlanner:
+    """
+    Algorithm 1 as a state machine on filter estimates.
+
+    Usage: ``step = planner.next_step(estimate, particles, weights)``; execute
+    ``step.action``; run the filter updates ``step.updates`` (with the theta
+    estimator before F3 when ``step.run_theta_estimator``); repeat with the new
+    estimate.  ``estimate`` needs ``mean`` (5,) and ``health_index``; optional
+    ``diverged``/``reinitialized`` flags are honoured when
+    ``explore_on_divergence``.  ``particles`` (N, 5) and ``weights`` (N,) feed
+    the look-ahead guard only; without them the guard uses the mean alone.
+    """
+
+    def __init__(self, config: Optional[PlannerConfig] = None,
+                 rng: Optional[np.random.Generator] = None) -> None:
+        self.config = config if config is not None else PlannerConfig()
+        if rng is None:
+            raise ValueError('HeuristicPlanner needs an injected numpy Generator (rng)')
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError('rng must be a numpy.random.Generator')
+        self._rng = rng
+        self.guard_stats = GuardStats()
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a new episode at the top of Algorithm 1's loop."""
+        self._phase = REORIENT
+        self._r_at_explore: Optional[float] = None
+        self.theta_offset = 0.0
+        self._r_ref: Optional[float] = None
+        self._pred_dr = 0.0
+        self._peeled_d = 0.0
+        self._after_nonpeel = True
+        self.guard_stats = GuardStats()
+        self.last_z: Optional[float] = None
+        self.last_draw: Optional[float] = None
+
+    @property
+    def phase(self) -> str:
+        """Return the phase the next call starts from."""
+        return self._phase
+
+    # -- Algorithm 1 -----------------------------------------------------------------
+    def next_step(self, estimate, particles: Optional[np.ndarray] = None,
+                  weights: Optional[np.ndarray] = None) -> PlannedStep:
+        """Return the next action of Algorithm 1 given the current estimate."""
+        mean = np.array(estimate.mean, dtype=float)
+        if mean.shape != (5,) or not np.all(np.isfinite(mean)):
+            raise ValueError(f'estimate.mean must be a finite (5,) vector, got {mean!r}')
+        cfg = self.config
+        if cfg.guard_enabled and cfg.bend_compensation:
+            self._update_offset(mean)
+            if self.theta_offset != 0.0:
+                mean[THETA] -= self.theta_offset
+                if particles is not None:
+                    particles = np.array(particles, dtype=float)
+                    particles[:, THETA] -= self.theta_offset
+        step = self._next_step(estimate, mean, particles, weights)
+        if step.action.s == 0:
+            dr, _, _ = peel_increment(mean[None, :], step.action.alpha, step.action.d)
+            self._pred_dr += float(dr[0])
+            self._peeled_d += float(step.action.d)
+            self._after_nonpeel = False
+        else:
+            self._after_nonpeel = True
+        return step
+
+    def _update_offset(self, mean: np.ndarray) -> None:
+        """Update ``theta_offset`` from the peel gain F2 observed (bend_compensation)."""
+        cfg = self.config
+        if not self._after_nonpeel:
+            return
+        if self._r_ref is not None and self._pred_dr > 0.003 and self._peeled_d > 0.0:
+            ratio = (float(mean[R]) - self._r_ref) / self._pred_dr
+            if abs(ratio - 1.0) > cfg.bend_deadband:
+                gain = max(ratio * self._pred_dr / self._peeled_d, 0.36)
+                cos_psi = min(max(math.sin(cfg.peel_offset) / gain - 1.0, -0.999), 0.999)
+                psi_hat = float(np.mod(mean[PHI] - mean[THETA], 2.0 * math.pi))
+                limit = math.radians(cfg.bend_max_deg)
+                wanted = min(max(math.acos(cos_psi) - psi_hat, -limit), limit)
+                self.theta_offset += cfg.bend_gain * (wanted - self.theta_offset)
+        self._r_ref = float(mean[R])
+        self._pred_dr = 0.0
+        self._peeled_d = 0.0
+
+    def _next_step(self, estimate, mean: np.ndarray, particles: Optional[np.ndarray],
+                   weights: Optional[np.ndarray]) -> PlannedStep:
+        cfg = self.config
+        if self._phase == EXPLORE:
+            # Decide s from the health index z of the F1 update after the peel.
+            z = float(getattr(estimate, 'health_index', 0.0))
+            z = min(max(z if math.isfinite(z) else 1.0, 0.0), 1.0)
+            draw = float(self._rng.random())
+            self.last_z, self.last_draw = z, draw
+            flagged = cfg.explore_on_divergence and (
+                bool(getattr(estimate, 'diverged', False))
+                or bool(getattr(estimate, 'reinitialized', False)))
+            self._phase = REORIENT
+            if draw < z or flagged:
+                return self._explore(mean)
+        if self._phase == REORIENT:
+            self._phase = PEEL
+            dpsi = float(wrap_angle(HALF_PI - (mean[PHI] - mean[THETA])))
+            if abs(dpsi) > cfg.reorient_tolerance:
+                return PlannedStep(Action(0.0, 0.0, 1, dpsi), (F1, F2), False, REORIENT)
+        # Peel phase.
+        step = self._peel(mean, particles, weights)
+        if step.phase == PEEL:
+            self._phase = EXPLORE
+        return step
+
+    def _explore(self, mean: np.ndarray, guarded: bool = False) -> PlannedStep:
+        self._phase = REORIENT
+        self._r_at_explore = float(mean[R])
+        return PlannedStep(Action(0.0, 0.0, 1, float(self.config.explore_dphi)),
+                           (F1, F2, F3), True, EXPLORE, guarded)
+
+    def _peel(self, mean: np.ndarray, particles: Optional[np.ndarray],
+              weights: Optional[np.ndarray]) -> PlannedStep:
+        cfg = self.config
+        alpha = float(wrap_angle(mean[THETA] + cfg.peel_offset))
+        d = cfg.step_length
+        if not cfg.guard_enabled:
+            return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL)
+        self.guard_stats.checks += 1
+        if self._r_at_explore is None:
+            self._r_at_explore = float(mean[R])
+        shortened = False
+        while True:
+            if self.peel_risk(mean, particles, weights, alpha, d) <= cfg.guard_risk:
+                if shortened:
+                    self.guard_stats.shortened += 1
+                return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL, shortened)
+            baseline = cfg.guard_explore_baseline
+            if (not shortened and baseline > 0.0
+                    and float(mean[R]) - self._r_at_explore >= baseline):
+                # Gather information on theta (the hinge moved enough for the
+                # theta fit) instead of peeling blind, then reorient.
+                self.guard_stats.explorations += 1
+                return self._explore(mean, guarded=True)
+            if d <= cfg.guard_min_step * (1.0 + 1e-9):
+                break
+            d = max(0.5 * d, cfg.guard_min_step)
+            shortened = True
+        self.guard_stats.gave_up += 1
+        return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL, True)
+
+    # -- look-ahead guard -------------------------------------------------------------
+    def peel_risk(self, mean: np.ndarray, particles: Optional[np.ndarray],
+                  weights: Optional[np.ndarray], alpha: float, d: float) -> float:
+        """
+        Return the probability that peel ``(alpha, d)`` ends near the forbidden zone.
+
+        Uses eq. (3) in closed form (``peel_increment``, the estimator's own model)
+        on the mean and on every ``k``-th particle (``guard_samples`` of them).
+        Eq. (3) keeps theta (its change is the random walk of eq. 7), so the
+        predicted ``phi - theta`` of a particle that peels ``dr`` is widened by
+        ``+- guard_curvature * dr`` (a surface turning at most that fast).  A
+        particle is at risk when that interval reaches the forbidden zone
+        widened by ``guard_margin_deg``, or when it predicts a peel increment
+        above ``guard_max_peel`` (a run-away peel near 180 deg).  Returns the
+        weight fraction of particles at risk, or 1 when the mean is.
+        """
+        mean_risky = self._at_risk(np.asarray(mean, dtype=float)[None, :], alpha, d)
+        if mean_risky[0]:
+            return 1.0
+        if particles is None:
+            return 0.0
+        parts = np.asarray(particles, dtype=float)
+        if parts.ndim != 2 or parts.shape[1] != 5 or len(parts) == 0:
+            return 0.0
+        stride = max(1, len(parts) // self.config.guard_samples)
+        if weights is not None:
+            weights = np.asarray(weights, dtype=float)[::stride]
+        return _weighted_fraction(self._at_risk(parts[::stride], alpha, d), weights)
+
+    def _at_risk(self, states: np.ndarray, alpha: float, d: float) -> np.ndarray:
+        """Return the mask of the states whose predicted peel is at risk (peel_risk)."""
+        cfg = self.config
+        low = math.radians(cfg.forbidden_margin_deg + cfg.guard_margin_deg)
+        high = math.pi - low
+        # Eq. (3) in closed form (the estimator's peel_increment): dr and the new
+        # tip relative to the old hinge v; phi' = angle of v - dr u(theta).
+        dr, vx, vy = peel_increment(states, alpha, d)
+        r = states[:, R]
+        cth = np.cos(states[:, THETA])
+        sth = np.sin(states[:, THETA])
+        psi = wrap_angle(np.arctan2(vy - dr * sth, vx - dr * cth) - states[:, THETA])
+        # Eq. (3) keeps theta; the surface may turn by up to kappa * dr either way.
+        spread = cfg.guard_curvature * dr
+        # The closed form's degenerate case: the tip moves away (|v| > r) but
+        # v . u(theta) + r <= 0, so no finite peel satisfies eq. (3) -- the
+        # model returns dr = 0, physically the whole strap shears off.
+        runaway = (vx * vx + vy * vy > r * r) & (vx * cth + vy * sth + r <= 1e-9 * (r + d))
+        with np.errstate(invalid='ignore'):
+            risky = (psi - spread < low) | (psi + spread > high) | (dr > cfg.guard_max_peel)
+        return risky | runaway | ~np.isfinite(psi)
+
+
+class FullObsPlanner:
+    """
+    The Full-Obs baseline: Algorithm 1's fixed actions on the true state.
+
+    ``next_step(true_state)`` reorients exactly to ``phi - theta = pi/2`` with
+    the true theta (when off by more than ``full_obs_tolerance``), otherwise
+    peels ``d`` at ``alpha = theta + pi/4``.  No filter updates are requested.
+    """
+
+    def __init__(self, config: Optional[PlannerConfig] = None) -> None:
+        self.config = config if config is not None else PlannerConfig()
+
+    def reset(self) -> None:
+        """Nothing to reset: the baseline is memoryless."""
+
+    def next_step(self, true_state) -> PlannedStep:
+        state = np.asarray(true_state, dtype=float)
+        if state.shape != (5,) or not np.all(np.isfinite(state)):
+            raise ValueError(f'true_state must be a finite (5,) vector, got {state!r}')
+        dpsi = float(wrap_angle(HALF_PI - (state[PHI] - state[THETA])))
+        if abs(dpsi) > self.config.full_obs_tolerance:
+            return PlannedStep(Action(0.0, 0.0, 1, dpsi), (), False, REORIENT)
+        alpha = float(wrap_angle(state[THETA] + self.config.peel_offset))
+        return PlannedStep(Action(alpha, self.config.step_length, 0, 0.0), (), False, PEEL)

@@ -1,0 +1,134 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Closed-loop episodes: a reduced evaluation with the bounds the full run meets."""
+
+from dataclasses import replace
+import math
+
+import numpy as np
+import pytest
+from velcro_controller.planner import PlannedStep
+from velcro_estimator.strap_model import Action
+from velcro_eval import episode as ep
+from velcro_eval.episode import episode_seeds, EpisodeConfig, make_rngs, run_episode
+from velcro_eval.evaluate import aggregate, make_scenario, run_evaluation
+
+PAPER_FULL_OBS = {'flat': 50.0, 'arc': 51.3, 'corner': 50.6}
+SHAPES = ('flat', 'arc', 'corner')
+
+
+@pytest.fixture(scope='module')
+def reduced():
+    """Three configurations per shape, both methods, seed 0 (about two seconds)."""
+    rows = run_evaluation(SHAPES, 3, 0, EpisodeConfig(), workers=1, progress=False)
+    return rows, aggregate(rows, SHAPES)
+
+
+def test_full_obs_matches_table1_within_5_percent(reduced):
+    _, results = reduced
+    for shape in SHAPES:
+        entry = results['full_obs'][shape]
+        assert entry['success_rate'] == 1.0
+        assert entry['mean_cost'] == pytest.approx(PAPER_FULL_OBS[shape], rel=0.05)
+        assert entry['failures']['forbidden_zone'] == 0
+
+
+def test_pf_heuristic_reduced_bounds(reduced):
+    rows, results = reduced
+    flat = results['pf_heuristic']['flat']
+    # Flat: every episode succeeds, E within 1.6 x Full-Obs (the full run: about 1.3).
+    assert flat['success_rate'] == 1.0
+    assert flat['ratio_to_full_obs'] <= 1.6
+    assert flat['rmse_hinge_cm'] < 2.0
+    for r in rows:
+        assert r['reason'] in ('success', 'forbidden_zone', 'slack', 'max_steps')
+        if r['method'] == 'pf_heuristic' and r['success']:
+            # A successful PF episode costs more than Full-Obs but less than 3 x.
+            full = PAPER_FULL_OBS[r['shape']]
+            assert 0.95 * full < r['cost'] < 3.0 * full
+            assert r['peel_actions'] >= 20 and r['nonpeel_actions'] >= 1
+        if not r['success']:
+            assert r['failure_stage'] in ('start', 'middle', 'detach')
+
+
+def test_deterministic_for_a_seed():
+    scenario = make_scenario('arc', 7, 1)
+    a = run_episode(scenario, 'pf_heuristic', make_rngs(7, 'arc', 1), EpisodeConfig())
+    b = run_episode(scenario, 'pf_heuristic', make_rngs(7, 'arc', 1), EpisodeConfig())
+    assert a.cost == b.cost and a.steps == b.steps and a.reason == b.reason
+    c = run_episode(scenario, 'pf_heuristic', make_rngs(8, 'arc', 1), EpisodeConfig())
+    assert (c.cost, c.steps) != (a.cost, a.steps)
+
+
+def test_seed_streams_are_independent_and_stable():
+    s1 = episode_seeds(0, 'flat', 3)
+    s2 = episode_seeds(0, 'flat', 3)
+    assert set(s1) == {'scenario', 'sim', 'filter', 'planner'}
+    draws = {k: np.random.default_rng(v).random() for k, v in s1.items()}
+    assert len(set(draws.values())) == 4
+    assert draws == {k: np.random.default_rng(v).random() for k, v in s2.items()}
+    other = np.random.default_rng(episode_seeds(0, 'arc', 3)['scenario']).random()
+    assert other != draws['scenario']
+    # The same configuration for both methods: the scenario depends on (seed, shape, index).
+    assert make_scenario('corner', 0, 2) == make_scenario('corner', 0, 2)
+
+
+def test_trace_and_rmse_are_recorded():
+    scenario = make_scenario('flat', 0, 0)
+    cfg = EpisodeConfig(record_trace=True, trace_particles=20)
+    res = run_episode(scenario, 'pf_heuristic', make_rngs(0, 'flat', 0), cfg, 'flat', 0)
+    tr = res.trace
+    k = res.steps + 1
+    assert tr['true'].shape == (k, 5) and tr['mean'].shape == (k, 5)
+    assert tr['particles'].shape == (k, 20, 5)
+    assert res.rmse_hinge_cm is not None and res.rmse_theta_deg is not None
+    assert res.peel_actions + res.nonpeel_actions == res.steps
+    summary = res.summary()
+    assert 'trace' not in summary and summary['method'] == 'pf_heuristic'
+    fo = run_episode(scenario, 'full_obs', make_rngs(0, 'flat', 0), cfg, 'flat', 0)
+    assert fo.rmse_hinge_cm is None
+    assert fo.summary()['min_angle_deg'] == pytest.approx(90.0, abs=1.0)
+
+
+def test_max_steps_failure():
+    scenario = make_scenario('flat', 0, 0)
+    res = run_episode(scenario, 'full_obs', make_rngs(0, 'flat', 0),
+                      EpisodeConfig(max_steps=5))
+    assert not res.success and res.reason == 'max_steps' and res.steps == 5
+
+
+class _BadPlanner:
+    """Moves the tip towards the hinge (slack) or folds the strap over (forbidden)."""
+
+    def __init__(self, mode):
+        self.mode = mode
+
+    def next_step(self, state):
+        theta, phi = state[2], state[3]
+        if self.mode == 'slack':
+            return PlannedStep(Action(phi + math.pi, 0.01, 0, 0.0), ())
+        if abs(math.remainder(phi - theta - math.radians(160.0), 2 * math.pi)) > 1e-9:
+            return PlannedStep(Action(0.0, 0.0, 1,
+                                      math.remainder(math.radians(160.0) - (phi - theta),
+                                                     2 * math.pi)), (), phase='reorient')
+        return PlannedStep(Action(theta + math.radians(150.0), 0.01, 0, 0.0), ())
+
+
+@pytest.mark.parametrize('mode, reason', [('slack', 'slack'),
+                                          ('fold', 'forbidden_zone')])
+def test_failure_reasons(monkeypatch, mode, reason):
+    monkeypatch.setattr(ep, 'FullObsPlanner', lambda config: _BadPlanner(mode))
+    scenario = make_scenario('flat', 0, 0)
+    res = run_episode(scenario, 'full_obs', make_rngs(0, 'flat', 0), EpisodeConfig())
+    assert not res.success and res.reason == reason
+
+
+def test_guard_switch_and_config_validation():
+    cfg = ep.with_guard(EpisodeConfig(), False)
+    assert cfg.planner.guard_enabled is False
+    assert replace(cfg, noise_deg=2.0).noise_deg == 2.0
+    with pytest.raises(ValueError, match='noise_deg'):
+        EpisodeConfig(noise_deg=-1.0)
+    with pytest.raises(ValueError, match='num_particles'):
+        EpisodeConfig(num_particles=0)
+    with pytest.raises(ValueError, match='method'):
+        run_episode(make_scenario('flat', 0, 0), 'oracle', make_rngs(0, 'flat', 0))

@@ -1,0 +1,358 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+One closed-loop peeling episode: simulator + estimator + planner.
+
+The loop follows the paper's evaluation (Sec. IV): the simulator
+(:class:`velcro_sim.strap_sim.StrapSim`) is the ground truth and executes
+every action ideally -- a peeling action is a straight tip move
+``move_tip(alpha, d)``, a non-peeling action a rotation about the true hinge
+``rotate_about_hinge(dphi)``.  After each action the loop observes, runs the
+filter updates the planner asked for (F1 beta, F2 tip, auxiliary theta
+estimator + F3), and adds the energy cost E of eq. (9) integrated along the
+*true* motion path (``strap_model.path_cost``, paper units).
+
+Termination: success when the whole strap is peeled; failure reasons
+``'forbidden_zone'`` (true ``phi - theta`` < 5 deg or > 175 deg after a peeling
+action, Sec. IV-C, including the action that detaches the strap's end),
+``'max_steps'``, ``'slack'`` (an action leaves the tip closer to the hinge than
+taut -- the loop then re-tensions it, as the paper's separate tautness
+controller would -- for ``max_slack_steps`` actions in a row: the tautness
+assumption of Sec. III-A broke) and ``'filter_diverged'`` (the filter reported
+divergence ``max_divergences`` times; off by default).
+
+Determinism: :func:`episode_seeds` derives four independent streams (scenario
+configuration, simulator noise, filter, planner) from ``(seed, shape,
+index)`` with :class:`numpy.random.SeedSequence`, so both methods see the same
+configuration and the same sensor noise stream for a given episode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+import math
+from typing import Any, Dict, List, Optional
+import zlib
+
+import numpy as np
+from velcro_controller.planner import (
+    F1, F2, F3, forbidden_zone, FullObsPlanner, HeuristicPlanner, PlannerConfig)
+from velcro_estimator.strap_model import CostWeights, HX, HY, path_cost, PHI, R, THETA
+
+METHODS = ('full_obs', 'pf_heuristic')
+FAILURE_REASONS = ('forbidden_zone', 'max_steps', 'slack', 'filter_diverged')
+STREAMS = ('scenario', 'sim', 'filter', 'planner')
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """
+    Settings of one episode (SI units except ``noise_deg``).
+
+    Fields:
+
+        noise_deg: standard deviation of the beta noise (paper: 1 deg).
+        num_particles: particles of the filter (None: the filter's default).
+        planner: the planners' configuration (guard on/off lives there).
+        weights: c1 per cm and c2 per rad of eq. (9).
+        max_steps: actions before the episode fails with 'max_steps'.
+        max_slack_steps: consecutive slack actions that fail an episode.
+        max_divergences: filter divergences that fail an episode (0: never).
+        record_trace: keep per-step true state, estimate and some particles.
+        trace_particles: particles kept per step in the trace.
+        sim_overrides: extra ``SimConfig`` fields (e.g. tip noise).
+        filter_overrides: extra ``FilterConfig`` fields.
+    """
+
+    noise_deg: float = 1.0
+    num_particles: Optional[int] = None
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    weights: CostWeights = field(default_factory=CostWeights)
+    max_steps: int = 600
+    max_slack_steps: int = 3
+    max_divergences: int = 0
+    record_trace: bool = False
+    trace_particles: int = 60
+    sim_overrides: Dict[str, Any] = field(default_factory=dict)
+    filter_overrides: Dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.noise_deg) or self.noise_deg < 0.0 or self.noise_deg > 45.0:
+            raise ValueError(f'EpisodeConfig.noise_deg must be in [0, 45], got {self.noise_deg!r}')
+        if self.num_particles is not None and (
+                isinstance(self.num_particles, bool) or int(self.num_particles) < 1
+                or int(self.num_particles) != self.num_particles):
+            raise ValueError(
+                f'EpisodeConfig.num_particles must be a positive int, got {self.num_particles!r}')
+        for name in ('max_steps', 'max_slack_steps', 'trace_particles'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f'EpisodeConfig.{name} must be an int >= 1, got {value!r}')
+        if int(self.max_divergences) != self.max_divergences or self.max_divergences < 0:
+            raise ValueError('EpisodeConfig.max_divergences must be an int >= 0')
+
+
+@dataclass
+class EpisodeResult:
+    """Outcome of one episode; ``cost`` is E of eq. (9) in the paper's units."""
+
+    method: str
+    shape: str
+    index: int
+    success: bool
+    reason: str
+    cost: float
+    steps: int
+    peel_actions: int
+    nonpeel_actions: int
+    explorations: int = 0
+    guard_interventions: int = 0
+    rmse_hinge_cm: Optional[float] = None
+    rmse_theta_deg: Optional[float] = None
+    rmse_phi_deg: Optional[float] = None
+    rmse_r_cm: Optional[float] = None
+    min_angle_deg: float = float('nan')
+    max_angle_deg: float = float('nan')
+    divergences: int = 0
+    slack_events: int = 0
+    peeled: float = 0.0
+    initial_angle_deg: float = float('nan')
+    failure_stage: str = ''
+    trace: Optional[Dict[str, np.ndarray]] = None
+
+    def summary(self) -> Dict[str, Any]:
+        """Return the JSON-friendly fields (no trace)."""
+        out = {k: v for k, v in self.__dict__.items() if k != 'trace'}
+        for key, value in out.items():
+            if isinstance(value, float) and not math.isfinite(value):
+                out[key] = None
+        return out
+
+
+def shape_code(shape: str) -> int:
+    """Stable integer for a shape key (so adding shapes never reseeds others)."""
+    return zlib.crc32(shape.encode('utf-8'))
+
+
+def episode_seeds(seed: int, shape: str, index: int) -> Dict[str, np.random.SeedSequence]:
+    """Return the four independent seed streams of episode ``index`` of ``shape``."""
+    root = np.random.SeedSequence(entropy=int(seed), spawn_key=(shape_code(shape), int(index)))
+    return dict(zip(STREAMS, root.spawn(len(STREAMS))))
+
+
+def make_rngs(seed: int, shape: str, index: int) -> Dict[str, np.random.Generator]:
+    """Return one :class:`numpy.random.Generator` per stream of :func:`episode_seeds`."""
+    return {k: np.random.default_rng(v) for k, v in episode_seeds(seed, shape, index).items()}
+
+
+def _sim_modules():
+    from velcro_sim import strap_sim
+    return strap_sim
+
+
+def _filter_module():
+    from velcro_estimator import particle_filter
+    return particle_filter
+
+
+def make_sim(scenario, config: EpisodeConfig, rng: np.random.Generator):
+    """Build the ground-truth simulator with the configured beta noise."""
+    strap_sim = _sim_modules()
+    kwargs = dict(config.sim_overrides)
+    kwargs['beta_noise_std'] = math.radians(config.noise_deg)
+    return strap_sim.StrapSim(scenario, strap_sim.SimConfig(**kwargs), rng)
+
+
+def make_filter(config: EpisodeConfig, rng: np.random.Generator):
+    """Build the particle filter (it owns the auxiliary theta estimator)."""
+    particle_filter = _filter_module()
+    kwargs = dict(config.filter_overrides)
+    if config.num_particles is not None:
+        kwargs['num_particles'] = int(config.num_particles)
+    fcfg = particle_filter.FilterConfig.from_mapping(kwargs, source='filter_overrides')
+    return particle_filter.ParticleFilter(fcfg, rng)
+
+
+class _Trace:
+    """Per-step records of an episode (only when asked)."""
+
+    def __init__(self, keep: int, rng: Optional[np.random.Generator]) -> None:
+        self.keep = keep
+        self.rows: Dict[str, List[Any]] = {k: [] for k in (
+            'true', 'mean', 'std', 's', 'phase', 'z', 'cost', 'particles')}
+
+    def add(self, true, mean, std, s, phase, z, cost, particles) -> None:
+        self.rows['true'].append(np.array(true, dtype=float))
+        self.rows['mean'].append(np.full(5, np.nan) if mean is None else np.array(mean))
+        self.rows['std'].append(np.full(5, np.nan) if std is None else np.array(std))
+        self.rows['s'].append(int(s))
+        self.rows['phase'].append(phase)
+        self.rows['z'].append(np.nan if z is None else float(z))
+        self.rows['cost'].append(float(cost))
+        if particles is None:
+            self.rows['particles'].append(np.full((self.keep, 5), np.nan))
+        else:
+            parts = np.asarray(particles)
+            stride = max(1, len(parts) // self.keep)
+            sub = parts[::stride][:self.keep]
+            if len(sub) < self.keep:
+                sub = np.vstack([sub, np.full((self.keep - len(sub), 5), np.nan)])
+            self.rows['particles'].append(np.array(sub))
+
+    def arrays(self) -> Dict[str, np.ndarray]:
+        return {k: np.asarray(v) for k, v in self.rows.items()}
+
+
+def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
+                config: EpisodeConfig = EpisodeConfig(), shape: str = '',
+                index: int = 0) -> EpisodeResult:
+    """
+    Run one episode of ``method`` ('full_obs' or 'pf_heuristic') on ``scenario``.
+
+    ``rngs`` holds the generators ``'sim'``, ``'filter'`` and ``'planner'``
+    (:func:`make_rngs`).  Returns an :class:`EpisodeResult`.
+    """
+    if method not in METHODS:
+        raise ValueError(f'unknown method {method!r}; expected one of {METHODS}')
+    sim = make_sim(scenario, config, rngs['sim'])
+    start = np.asarray(sim.true_state(), dtype=float)
+    use_pf = method == 'pf_heuristic'
+    pf = None
+    if use_pf:
+        pf = make_filter(config, rngs['filter'])
+        obs = sim.observe()
+        pf.initialize(np.asarray(obs.tip, dtype=float), float(obs.beta))
+        planner = HeuristicPlanner(config.planner, rngs['planner'])
+    else:
+        planner = FullObsPlanner(config.planner)
+    trace = _Trace(config.trace_particles, None) if config.record_trace else None
+    if trace is not None:
+        first = pf.estimate() if use_pf else None
+        trace.add(sim.true_state(), None if first is None else first.mean,
+                  None if first is None else first.std, 1, 'start', None, 0.0,
+                  pf.particles if use_pf else None)
+
+    cost = 0.0
+    steps = peels = nonpeels = explorations = 0
+    slack_run = divergences = slack_events = 0
+    err_h: List[float] = []
+    err_th: List[float] = []
+    err_phi: List[float] = []
+    err_r: List[float] = []
+    angles: List[float] = []
+    reason = 'max_steps'
+    success = False
+    est = pf.estimate() if use_pf else None
+    while steps < config.max_steps:
+        if use_pf:
+            # Between updates the filter's particles are equally weighted.
+            plan = planner.next_step(est, pf.particles)
+        else:
+            plan = planner.next_step(sim.true_state())
+        action = plan.action
+        if action.s == 0:
+            motion = sim.move_tip(action.alpha, action.d)
+            peels += 1
+        else:
+            motion = sim.rotate_about_hinge(action.dphi)
+            nonpeels += 1
+        steps += 1
+        if plan.phase == 'explore':
+            explorations += 1
+        cost += path_cost(np.asarray(motion.path), int(action.s), config.weights)
+        finished = bool(motion.finished) or bool(sim.finished)
+        slack = bool(getattr(motion, 'slack', False)) and not finished
+        if slack:
+            # The separate tautness controller (Sec. I) pulls the tip straight out
+            # until taut again; nothing peels, so it adds no cost (eq. 9).
+            slack_events += 1
+            sim.retension()
+        true = np.asarray(sim.true_state(), dtype=float)
+
+        z = None
+        mean = std = None
+        if use_pf and not finished:
+            pf.predict(action)
+            obs = sim.observe()
+            taut = bool(getattr(obs, 'taut', True))
+            for update in plan.updates:
+                if update == F1 and taut:
+                    info = pf.update_beta(float(obs.beta))
+                    z = getattr(info, 'health_index', None)
+                elif update == F2 and taut:
+                    pf.update_tip(np.asarray(obs.tip, dtype=float))
+                elif update == F3 and plan.run_theta_estimator:
+                    # Auxiliary theta estimator on the hinge history (fed by F2), then F3.
+                    pf.run_theta_estimator()
+            est = pf.estimate()
+            mean, std = np.asarray(est.mean), np.asarray(est.std)
+            if bool(getattr(est, 'diverged', False)):
+                divergences += 1
+            err_h.append(math.hypot(mean[HX] - true[HX], mean[HY] - true[HY]))
+            err_th.append(float(_wrap(mean[THETA] - true[THETA])))
+            err_phi.append(float(_wrap(mean[PHI] - true[PHI])))
+            err_r.append(float(mean[R] - true[R]))
+        if trace is not None:
+            trace.add(true, mean, std, action.s, plan.phase, z, cost,
+                      pf.particles if use_pf else None)
+        if action.s == 0:
+            # Sec. IV-C: phi - theta after a peeling action (also the one that
+            # detaches the strap's end: a run-away peel is not a success).
+            angles.append(float(_wrap(true[PHI] - true[THETA])))
+            if forbidden_zone(true[PHI], true[THETA], config.planner.forbidden_margin_deg):
+                reason = 'forbidden_zone'
+                break
+        if finished:
+            success, reason = True, 'success'
+            break
+        slack_run = slack_run + 1 if slack else 0
+        if slack_run >= config.max_slack_steps:
+            reason = 'slack'
+            break
+        if config.max_divergences and divergences >= config.max_divergences:
+            reason = 'filter_diverged'
+            break
+
+    guard = getattr(planner, 'guard_stats', None)
+    result = EpisodeResult(
+        method=method, shape=shape, index=int(index), success=success, reason=reason,
+        cost=float(cost), steps=steps, peel_actions=peels, nonpeel_actions=nonpeels,
+        explorations=explorations,
+        guard_interventions=0 if guard is None else guard.shortened + guard.explorations
+        + guard.gave_up,
+        divergences=divergences, slack_events=slack_events,
+        peeled=float(np.asarray(sim.true_state())[R]),
+        initial_angle_deg=math.degrees(_wrap(start[PHI] - start[THETA])))
+    if not success:
+        # Where it failed: on one of the first two peels, on the peel that
+        # detached the strap's end (a run-away peel), or in between.
+        if reason == 'forbidden_zone' and bool(sim.finished):
+            result.failure_stage = 'detach'
+        elif peels <= 2:
+            result.failure_stage = 'start'
+        else:
+            result.failure_stage = 'middle'
+    if err_h:
+        result.rmse_hinge_cm = 100.0 * _rms(err_h)
+        result.rmse_theta_deg = math.degrees(_rms(err_th))
+        result.rmse_phi_deg = math.degrees(_rms(err_phi))
+        result.rmse_r_cm = 100.0 * _rms(err_r)
+    if angles:
+        result.min_angle_deg = math.degrees(min(angles))
+        result.max_angle_deg = math.degrees(max(angles))
+    if trace is not None:
+        result.trace = trace.arrays()
+    return result
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _rms(values: List[float]) -> float:
+    arr = np.asarray(values, dtype=float)
+    return float(np.sqrt(np.mean(arr * arr)))
+
+
+def with_guard(config: EpisodeConfig, enabled: bool) -> EpisodeConfig:
+    """Return ``config`` with the look-ahead guard switched on or off."""
+    return replace(config, planner=replace(config.planner, guard_enabled=bool(enabled)))
