@@ -102,13 +102,22 @@ class Progress:
         self.done = 0
         self.start = time.monotonic()
         self._last = -1.0
+        # On a terminal the bar redraws in place; in a log (CI, a pipe) it
+        # prints a line every 10 % instead of thousands of carriage returns.
+        isatty = getattr(self.stream, 'isatty', None)
+        self._tty = bool(isatty and isatty())
+        self._next_tenth = 1
 
     def update(self, n: int = 1) -> None:
         self.done += n
         if not self.enabled:
             return
         now = time.monotonic()
-        if self.done < self.total and now - self._last < 0.2:
+        if not self._tty:
+            if self.done * 10 < self._next_tenth * self.total:
+                return
+            self._next_tenth = self.done * 10 // self.total + 1
+        elif self.done < self.total and now - self._last < 0.2:
             return
         self._last = now
         frac = self.done / self.total
@@ -116,9 +125,9 @@ class Progress:
         bar = '#' * int(round(frac * width))
         elapsed = now - self.start
         eta = elapsed / frac - elapsed if frac > 0 else float('nan')
-        self.stream.write(f'\r{self.label} [{bar:<{width}}] {self.done}/{self.total} '
-                          f'{elapsed:6.1f}s eta {eta:5.1f}s')
-        if self.done >= self.total:
+        self.stream.write(f'{chr(13) if self._tty else ""}{self.label} [{bar:<{width}}] '
+                          f'{self.done}/{self.total} {elapsed:6.1f}s eta {eta:5.1f}s')
+        if self.done >= self.total or not self._tty:
             self.stream.write('\n')
         self.stream.flush()
 
