@@ -522,13 +522,17 @@ class ParticleFilter:
         self._theta_estimator = ThetaEstimator(config.theta_fit_config())
         self._last_fit = None
         self._health = 0.0
-        self._ess = float(config.num_particles)
+        self._reset_episode_state()
+
+    def _reset_episode_state(self) -> None:
+        """Reset the per-episode bookkeeping (flags, counters, sigma_1 adaptation)."""
+        self._ess = float(self.config.num_particles)
         self._diverged = False
         self._reinitialized = False
         self._num_reinit = 0
         self._peeled_since_tip = True
         self._peeled_length = 0.0
-        self._sigma_beta = config.sigma_beta
+        self._sigma_beta = self.config.sigma_beta
         self._nu_sum = 0.0
         self._nu_n = 0
         self._last_rotation = False
@@ -604,17 +608,7 @@ class ParticleFilter:
         innov = wrap_angle(beta - X[:, PHI] - math.pi) / cfg.sigma_beta
         self._health = health_index_from_likelihood(
             np.exp(-0.5 * innov * innov), cfg.health_low, cfg.health_high)
-        self._ess = float(n)
-        self._diverged = False
-        self._reinitialized = False
-        self._num_reinit = 0
-        self._peeled_since_tip = True
-        self._peeled_length = 0.0
-        self._sigma_beta = cfg.sigma_beta
-        self._nu_sum = 0.0
-        self._nu_n = 0
-        self._last_rotation = False
-        self.last_weights = None
+        self._reset_episode_state()
 
     def set_particles(self, X) -> None:
         """Replace the particles by a finite (N, 5) array (tests, warm starts)."""
