@@ -288,24 +288,21 @@ def format_table(results: Dict[str, Dict[str, Dict[str, Any]]], shapes: Sequence
 
 
 # -- command line ------------------------------------------------------------------------
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected a positive integer, got {text!r}') from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f'expected a positive integer, got {text!r}')
-    return value
+def _int_at_least(low: int, what: str):
+    """Return an argparse type: an int >= ``low``, else an error naming ``what``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if value < low:
+            raise argparse.ArgumentTypeError(f'expected {what}, got {text!r}')
+        return value
+    return parse
 
 
-def _nonneg_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected an integer >= 0, got {text!r}') from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f'expected an integer >= 0, got {text!r}')
-    return value
+_positive_int = _int_at_least(1, 'a positive integer')
+_nonneg_int = _int_at_least(0, 'an integer >= 0')
 
 
 def _noise(text: str) -> float:
