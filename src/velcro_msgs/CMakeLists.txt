@@ -18,6 +18,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Particle.msg"
   "msg/ParticleCloud.msg"
   "msg/MotionPrimitive.msg"
+  "msg/FilterStep.msg"
+  "msg/StrapState.msg"
   "action/ExecutePrimitive.action"
   "action/PeelEpisode.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs action_msgs

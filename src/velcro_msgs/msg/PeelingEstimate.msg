@@ -7,6 +7,7 @@
 # about +z). All lengths in metres, all angles in radians, wrapped to (-pi, pi].
 
 std_msgs/Header header   # stamp: time of the wrench/joint sample this estimate follows
+uint32 primitive_seq     # [-] the FilterStep.seq this estimate reflects (0: none yet)
 
 float64 hinge_x          # [m] h_x: hinge (peeling front) position, x
 float64 hinge_y          # [m] h_y: hinge position, y

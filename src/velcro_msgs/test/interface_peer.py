@@ -19,7 +19,8 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from velcro_msgs.action import ExecutePrimitive, PeelEpisode
-from velcro_msgs.msg import MotionPrimitive, Particle, ParticleCloud, PeelingEstimate
+from velcro_msgs.msg import (
+    FilterStep, MotionPrimitive, Particle, ParticleCloud, PeelingEstimate, StrapState)
 
 #: Every message type that crosses the wire, by topic name.
 MESSAGE_TYPES = {
@@ -27,6 +28,8 @@ MESSAGE_TYPES = {
     'particle': Particle,
     'particle_cloud': ParticleCloud,
     'motion_primitive': MotionPrimitive,
+    'filter_step': FilterStep,
+    'strap_state': StrapState,
     'execute_primitive_goal': ExecutePrimitive.Goal,
     'execute_primitive_result': ExecutePrimitive.Result,
     'execute_primitive_feedback': ExecutePrimitive.Feedback,

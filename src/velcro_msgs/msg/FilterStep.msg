@@ -1,0 +1,14 @@
+# What the planner asks the estimator to do once a primitive has ended
+# (paper, Algorithm 1): predict with the executed action, then run the listed
+# updates on an observation averaged over a short dwell. The estimator answers
+# with a PeelingEstimate whose primitive_seq equals `seq`.
+
+uint8 INITIALIZE = 0     # (re)initialize the particles from the dwell's tip and beta
+uint8 UPDATE = 1         # predict with `primitive`, then run `updates`
+
+std_msgs/Header header
+uint32 seq               # [-] increasing per request; echoed by the estimate
+uint8 mode               # INITIALIZE or UPDATE
+MotionPrimitive primitive
+string[] updates         # subset of "F1" (beta), "F2" (tip), "F3" (theta), in order
+bool run_theta_estimator # run the auxiliary theta estimator before F3
