@@ -49,13 +49,11 @@ import math
 from typing import Optional, Tuple
 
 import numpy as np
+from velcro_estimator.filter_step import F1, F2, F3  # noqa: F401 (re-exported)
 from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA
 
 HALF_PI = 0.5 * math.pi
 
-F1 = 'F1'
-F2 = 'F2'
-F3 = 'F3'
 
 REORIENT = 'reorient'
 PEEL = 'peel'

@@ -34,9 +34,10 @@ from typing import Any, Dict, List, Optional
 import zlib
 
 import numpy as np
-from velcro_controller.planner import (
-    F1, F2, F3, forbidden_zone, FullObsPlanner, HeuristicPlanner, PlannerConfig)
-from velcro_estimator.strap_model import CostWeights, HX, HY, path_cost, PHI, R, THETA
+from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop, StepRecord
+from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
+from velcro_estimator.filter_step import filter_step, initialize, StepObservation
+from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA
 
 METHODS = ('full_obs', 'pf_heuristic')
 FAILURE_REASONS = ('forbidden_zone', 'max_steps', 'slack', 'filter_diverged')
@@ -208,8 +209,10 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     """
     Run one episode of ``method`` ('full_obs' or 'pf_heuristic') on ``scenario``.
 
-    ``rngs`` holds the generators ``'sim'``, ``'filter'`` and ``'planner'``
-    (:func:`make_rngs`).  Returns an :class:`EpisodeResult`.
+    The loop is :func:`velcro_controller.peeling_loop.run_loop` (the same as
+    the planner node's) with the simulator as executor and a local filter
+    step as estimator.  ``rngs`` holds the generators ``'sim'``, ``'filter'``
+    and ``'planner'`` (:func:`make_rngs`).  Returns an :class:`EpisodeResult`.
     """
     if method not in METHODS:
         raise ValueError(f'unknown method {method!r}; expected one of {METHODS}')
@@ -220,114 +223,88 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     if use_pf:
         pf = make_filter(config, rngs['filter'])
         obs = sim.observe()
-        pf.initialize(np.asarray(obs.tip, dtype=float), float(obs.beta))
+        first = initialize(pf, StepObservation(np.asarray(obs.tip, dtype=float),
+                                               float(obs.beta), bool(obs.taut)))
         planner = HeuristicPlanner(config.planner, rngs['planner'])
+        begin = Belief(first, pf.particles)
     else:
         planner = FullObsPlanner(config.planner)
+        begin = start
     trace = _Trace(config.trace_particles, None) if config.record_trace else None
     if trace is not None:
         first = pf.estimate() if use_pf else None
-        trace.add(sim.true_state(), None if first is None else first.mean,
+        trace.add(start, None if first is None else first.mean,
                   None if first is None else first.std, 1, 'start', None, 0.0,
                   pf.particles if use_pf else None)
 
-    cost = 0.0
-    steps = peels = nonpeels = explorations = 0
-    slack_run = divergences = slack_events = 0
-    err_h: List[float] = []
-    err_th: List[float] = []
-    err_phi: List[float] = []
-    err_r: List[float] = []
-    angles: List[float] = []
-    reason = 'max_steps'
-    success = False
-    est = pf.estimate() if use_pf else None
-    while steps < config.max_steps:
-        if use_pf:
-            # Between updates the filter's particles are equally weighted.
-            plan = planner.next_step(est, pf.particles)
-        else:
-            plan = planner.next_step(sim.true_state())
+    def execute(plan) -> Outcome:
         action = plan.action
         if action.s == 0:
             motion = sim.move_tip(action.alpha, action.d)
-            peels += 1
         else:
             motion = sim.rotate_about_hinge(action.dphi)
-            nonpeels += 1
-        steps += 1
-        if plan.phase == 'explore':
-            explorations += 1
-        cost += path_cost(np.asarray(motion.path), int(action.s), config.weights)
         finished = bool(motion.finished) or bool(sim.finished)
         slack = bool(getattr(motion, 'slack', False)) and not finished
         if slack:
             # The separate tautness controller (Sec. I) pulls the tip straight out
             # until taut again; nothing peels, so it adds no cost (eq. 9).
-            slack_events += 1
             sim.retension()
-        true = np.asarray(sim.true_state(), dtype=float)
+        return Outcome(finished=finished, slack=slack, path=np.asarray(motion.path),
+                       truth=np.asarray(sim.true_state(), dtype=float))
 
-        z = None
+    def estimate(plan, outcome: Outcome) -> Belief:
+        obs = sim.observe()
+        filter_step(pf, plan.action, plan.updates, plan.run_theta_estimator,
+                    StepObservation(np.asarray(obs.tip, dtype=float), float(obs.beta),
+                                    bool(getattr(obs, 'taut', True))))
+        return Belief(pf.estimate(), pf.particles)
+
+    err_h: List[float] = []
+    err_th: List[float] = []
+    err_phi: List[float] = []
+    err_r: List[float] = []
+    angles: List[float] = []
+
+    def on_step(record: StepRecord) -> None:
+        true = record.outcome.truth
         mean = std = None
-        if use_pf and not finished:
-            pf.predict(action)
-            obs = sim.observe()
-            taut = bool(getattr(obs, 'taut', True))
-            for update in plan.updates:
-                if update == F1 and taut:
-                    info = pf.update_beta(float(obs.beta))
-                    z = getattr(info, 'health_index', None)
-                elif update == F2 and taut:
-                    pf.update_tip(np.asarray(obs.tip, dtype=float))
-                elif update == F3 and plan.run_theta_estimator:
-                    # Auxiliary theta estimator on the hinge history (fed by F2), then F3.
-                    pf.run_theta_estimator()
-            est = pf.estimate()
-            mean, std = np.asarray(est.mean), np.asarray(est.std)
-            if bool(getattr(est, 'diverged', False)):
-                divergences += 1
+        if use_pf and record.belief is not None and not record.outcome.finished:
+            mean = np.asarray(record.belief.estimate.mean)
+            std = np.asarray(record.belief.estimate.std)
             err_h.append(math.hypot(mean[HX] - true[HX], mean[HY] - true[HY]))
             err_th.append(float(_wrap(mean[THETA] - true[THETA])))
             err_phi.append(float(_wrap(mean[PHI] - true[PHI])))
             err_r.append(float(mean[R] - true[R]))
-        if trace is not None:
-            trace.add(true, mean, std, action.s, plan.phase, z, cost,
-                      pf.particles if use_pf else None)
-        if action.s == 0:
-            # Sec. IV-C: phi - theta after a peeling action (also the one that
-            # detaches the strap's end: a run-away peel is not a success).
+        if record.plan.action.s == 0:
             angles.append(float(_wrap(true[PHI] - true[THETA])))
-            if forbidden_zone(true[PHI], true[THETA], config.planner.forbidden_margin_deg):
-                reason = 'forbidden_zone'
-                break
-        if finished:
-            success, reason = True, 'success'
-            break
-        slack_run = slack_run + 1 if slack else 0
-        if slack_run >= config.max_slack_steps:
-            reason = 'slack'
-            break
-        if config.max_divergences and divergences >= config.max_divergences:
-            reason = 'filter_diverged'
-            break
+        if trace is not None:
+            trace.add(true, mean, std, record.plan.action.s, record.plan.phase,
+                      record.health_index, sum_cost[0] + record.cost,
+                      pf.particles if use_pf else None)
+        sum_cost[0] += record.cost
 
+    sum_cost = [0.0]
+    loop = LoopConfig(max_steps=config.max_steps, max_slack_steps=config.max_slack_steps,
+                      max_divergences=config.max_divergences,
+                      forbidden_margin_deg=config.planner.forbidden_margin_deg,
+                      weights=config.weights)
+    out = run_loop(planner, execute, estimate if use_pf else None, begin, loop, on_step)
     guard = getattr(planner, 'guard_stats', None)
     result = EpisodeResult(
-        method=method, shape=shape, index=int(index), success=success, reason=reason,
-        cost=float(cost), steps=steps, peel_actions=peels, nonpeel_actions=nonpeels,
-        explorations=explorations,
+        method=method, shape=shape, index=int(index), success=out.success, reason=out.reason,
+        cost=float(out.cost), steps=out.steps, peel_actions=out.peel_actions,
+        nonpeel_actions=out.nonpeel_actions, explorations=out.explorations,
         guard_interventions=0 if guard is None else guard.shortened + guard.explorations
         + guard.gave_up,
-        divergences=divergences, slack_events=slack_events,
+        divergences=out.divergences, slack_events=out.slack_events,
         peeled=float(np.asarray(sim.true_state())[R]),
         initial_angle_deg=math.degrees(_wrap(start[PHI] - start[THETA])))
-    if not success:
+    if not out.success:
         # Where it failed: on one of the first two peels, on the peel that
         # detached the strap's end (a run-away peel), or in between.
-        if reason == 'forbidden_zone' and bool(sim.finished):
+        if out.reason == 'forbidden_zone' and bool(sim.finished):
             result.failure_stage = 'detach'
-        elif peels <= 2:
+        elif out.peel_actions <= 2:
             result.failure_stage = 'start'
         else:
             result.failure_stage = 'middle'

@@ -1,0 +1,213 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The closed peeling loop of Algorithm 1: plan -> execute -> estimate -> terminate.
+
+One implementation drives both the core evaluation and the planner node; only
+the two injected callables differ:
+
+* ``execute(step) -> Outcome`` runs ``step.action`` (the ideal simulator in
+  :mod:`velcro_eval.episode`; an ``ExecutePrimitive`` goal to the force loop
+  in the planner node);
+* ``estimate(step, outcome) -> Belief`` brings the estimator up to date after
+  the action (a local :func:`velcro_estimator.filter_step.filter_step` in the
+  evaluation; a ``FilterStep`` request answered by the estimator node).  It is
+  ``None`` for the Full-Obs baseline, which plans on ``outcome.truth``.
+
+The energy cost E (eq. 9, paper units) integrates along ``outcome.path`` (the
+true states along the motion) when the executor knows it, else along the
+straight interpolation between the estimates before and after the action.
+
+Termination: ``'success'`` when the strap is off; ``'forbidden_zone'`` when
+``phi - theta`` after a peeling action is in the zone of Sec. IV-C (judged on
+``outcome.truth`` when given, else on the estimate: a robot that believes it
+is there stops); ``'max_steps'``; ``'slack'`` after ``max_slack_steps`` slack
+actions in a row (the tautness assumption of Sec. III-A broke);
+``'filter_diverged'`` after ``max_divergences`` reported divergences (0: never);
+or the executor's own failure (``outcome.failure``, e.g. ``'force_limit'``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, List, Optional
+
+import numpy as np
+from velcro_controller.planner import forbidden_zone, PlannedStep
+from velcro_estimator.strap_model import CostWeights, path_cost, PHI, R, THETA
+
+INTERPOLATION_SAMPLES = 10
+
+
+@dataclass(frozen=True, eq=False)
+class Outcome:
+    """
+    What executing one primitive gave back.
+
+    ``path``: (K + 1, 5) true states along the motion (simulation only) for
+    the cost; ``truth``: the true state after it (simulation only);
+    ``finished``: the strap is off; ``slack``: the action left the strap slack
+    (the executor has re-tensioned it); ``failure``: a non-empty reason stops
+    the episode (the executor could not or must not go on).
+    """
+
+    finished: bool = False
+    slack: bool = False
+    failure: str = ''
+    path: Optional[np.ndarray] = None
+    truth: Optional[np.ndarray] = None
+    info: Any = None
+
+
+@dataclass(frozen=True, eq=False)
+class Belief:
+    """The estimator's answer: an estimate (``mean``, ``health_index``, ...) and particles."""
+
+    estimate: Any
+    particles: Optional[np.ndarray] = None
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """Termination and cost settings of the loop (see the module docstring)."""
+
+    max_steps: int = 600
+    max_slack_steps: int = 3
+    max_divergences: int = 0
+    forbidden_margin_deg: float = 5.0
+    weights: CostWeights = field(default_factory=CostWeights)
+
+    def __post_init__(self) -> None:
+        for name in ('max_steps', 'max_slack_steps'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f'LoopConfig.{name} must be an int >= 1, got {value!r}')
+        if int(self.max_divergences) != self.max_divergences or self.max_divergences < 0:
+            raise ValueError('LoopConfig.max_divergences must be an int >= 0')
+
+
+@dataclass(frozen=True, eq=False)
+class StepRecord:
+    """One executed step, passed to ``on_step`` (for traces, feedback and metrics)."""
+
+    index: int
+    plan: PlannedStep
+    outcome: Outcome
+    belief: Optional[Belief]
+    cost: float
+    health_index: Optional[float]
+
+
+@dataclass
+class LoopResult:
+    """Outcome of an episode: success, reason, E, step counts."""
+
+    success: bool = False
+    reason: str = 'max_steps'
+    cost: float = 0.0
+    steps: int = 0
+    peel_actions: int = 0
+    nonpeel_actions: int = 0
+    explorations: int = 0
+    divergences: int = 0
+    slack_events: int = 0
+    final: Optional[Belief] = None
+    records: List[StepRecord] = field(default_factory=list)
+
+
+def _mean(belief: Optional[Belief]) -> Optional[np.ndarray]:
+    if belief is None:
+        return None
+    return np.asarray(belief.estimate.mean, dtype=float)
+
+
+def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
+             estimate: Optional[Callable[[PlannedStep, Outcome], Belief]],
+             start: Any, config: LoopConfig = LoopConfig(),
+             on_step: Optional[Callable[[StepRecord], None]] = None,
+             should_stop: Optional[Callable[[], str]] = None) -> LoopResult:
+    """
+    Run one episode.
+
+    ``start`` is the initial :class:`Belief` (heuristic planner) or the true
+    state (5,) (Full-Obs, ``estimate=None``).  ``should_stop()`` returning a
+    non-empty reason (e.g. ``'canceled'``) ends the episode before the next
+    action.  Returns a :class:`LoopResult`.
+    """
+    full_obs = estimate is None
+    belief: Optional[Belief] = None if full_obs else start
+    truth = np.asarray(start, dtype=float) if full_obs else None
+    result = LoopResult()
+    slack_run = 0
+    while result.steps < config.max_steps:
+        if should_stop is not None:
+            reason = should_stop()
+            if reason:
+                result.reason = reason
+                break
+        if full_obs:
+            plan = planner.next_step(truth)
+        else:
+            plan = planner.next_step(belief.estimate, belief.particles)
+        before = _mean(belief)
+        outcome = execute(plan)
+        action = plan.action
+        result.steps += 1
+        if int(action.s) == 0:
+            result.peel_actions += 1
+        else:
+            result.nonpeel_actions += 1
+        if plan.phase == 'explore':
+            result.explorations += 1
+        if outcome.failure:
+            result.reason = outcome.failure
+            break
+        finished = bool(outcome.finished)
+        slack = bool(outcome.slack) and not finished
+        result.slack_events += int(slack)
+        if outcome.truth is not None:
+            truth = np.asarray(outcome.truth, dtype=float)
+        health = None
+        if not full_obs and not finished:
+            belief = estimate(plan, outcome)
+            health = belief.estimate.health_index
+            if bool(getattr(belief.estimate, 'diverged', False)):
+                result.divergences += 1
+        step_cost = _step_cost(outcome, before, _mean(belief), int(action.s), config.weights)
+        result.cost += step_cost
+        record = StepRecord(index=result.steps, plan=plan, outcome=outcome, belief=belief,
+                            cost=step_cost, health_index=health)
+        result.records.append(record)
+        if on_step is not None:
+            on_step(record)
+        if int(action.s) == 0:
+            judged = truth if truth is not None else _mean(belief)
+            if judged is not None and forbidden_zone(
+                    judged[PHI], judged[THETA], config.forbidden_margin_deg):
+                result.reason = 'forbidden_zone'
+                break
+        if finished:
+            result.success, result.reason = True, 'success'
+            break
+        slack_run = slack_run + 1 if slack else 0
+        if slack_run >= config.max_slack_steps:
+            result.reason = 'slack'
+            break
+        if config.max_divergences and result.divergences >= config.max_divergences:
+            result.reason = 'filter_diverged'
+            break
+    result.final = belief
+    return result
+
+
+def _step_cost(outcome: Outcome, before: Optional[np.ndarray], after: Optional[np.ndarray],
+               s: int, weights: CostWeights) -> float:
+    """E of one action (eq. 9): along the true path, else between the estimates."""
+    if outcome.path is not None:
+        return path_cost(np.asarray(outcome.path), s, weights)
+    if before is None or after is None:
+        return 0.0
+    delta = after - before
+    delta[PHI] = (delta[PHI] + np.pi) % (2.0 * np.pi) - np.pi
+    delta[R] = max(delta[R], 0.0)
+    fractions = np.linspace(0.0, 1.0, INTERPOLATION_SAMPLES + 1)[:, None]
+    return path_cost(before + fractions * delta, s, weights)

@@ -1,0 +1,73 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+One filter step after an executed primitive: predict, then the requested updates.
+
+This is the estimator's half of the closed loop of Algorithm 1 and the one
+place that maps the planner's update list onto the filter, so the evaluation
+(:mod:`velcro_eval.episode`) and the estimator node run the same code:
+
+* predict with the executed action (eq. 3 for a peel, a rotation about the
+  hinge otherwise);
+* ``F1`` (eq. 5, beta) and ``F2`` (eq. 6, tip) only when the strap was taut at
+  the observation -- a slack strap's force direction says nothing about phi;
+* ``F3`` (eq. 7) after the auxiliary theta estimator when asked.
+"""
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+from velcro_estimator.particle_filter import Estimate, ParticleFilter
+from velcro_estimator.strap_model import Action
+
+F1, F2, F3 = 'F1', 'F2', 'F3'
+UPDATES = (F1, F2, F3)
+
+
+@dataclass(frozen=True, eq=False)
+class StepObservation:
+    """The observation at the end of a primitive: tip (2,) [m], beta [rad], taut."""
+
+    tip: np.ndarray
+    beta: float
+    taut: bool = True
+
+
+def check_updates(updates: Sequence[str]) -> tuple:
+    """Return ``updates`` as a tuple, or raise ValueError naming an unknown entry."""
+    updates = tuple(updates)
+    for name in updates:
+        if name not in UPDATES:
+            raise ValueError(f'unknown filter update {name!r}; expected a subset of {UPDATES}')
+    return updates
+
+
+def filter_step(pf: ParticleFilter, action: Action, updates: Sequence[str],
+                run_theta_estimator: bool, obs: StepObservation) -> Optional[float]:
+    """
+    Predict ``pf`` with ``action`` and run ``updates`` on ``obs``.
+
+    Returns the health index z of the F1 update (None when F1 did not run).
+    Raises :class:`velcro_estimator.particle_filter.InvalidObservation` for a
+    NaN/Inf observation before any particle changes.
+    """
+    updates = check_updates(updates)
+    z = None
+    pf.predict(action)
+    for update in updates:
+        if update == F1 and obs.taut:
+            z = pf.update_beta(float(obs.beta)).health_index
+        elif update == F2 and obs.taut:
+            pf.update_tip(np.asarray(obs.tip, dtype=float))
+        elif update == F3 and run_theta_estimator:
+            pf.run_theta_estimator()
+    return z
+
+
+def initialize(pf: ParticleFilter, obs: StepObservation) -> Estimate:
+    """Initialize ``pf`` from a taut observation (tip and beta) and return its estimate."""
+    if not obs.taut:
+        raise ValueError('the filter initializes only from a taut strap (pretension first)')
+    pf.initialize(np.asarray(obs.tip, dtype=float), float(obs.beta))
+    return pf.estimate()
