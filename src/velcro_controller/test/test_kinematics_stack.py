@@ -12,7 +12,7 @@ import pinocchio as pin
 import pytest
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
-from velcro_controller.robot_description import find_urdf
+from velcro_estimator.robot_description import find_urdf
 
 # UR5 Denavit-Hartenberg parameters (Universal Robots' published values) [m, rad].
 UR5_D = (0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823)

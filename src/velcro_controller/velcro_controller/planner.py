@@ -50,6 +50,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 from velcro_estimator.filter_step import F1, F2, F3  # noqa: F401 (re-exported)
+from velcro_estimator.params import param
 from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA
 
 HALF_PI = 0.5 * math.pi
@@ -176,9 +177,12 @@ class PlannerConfig:
     """
 
     step_length: float = 0.01
-    peel_offset: float = math.pi / 4.0
-    explore_dphi: float = -math.pi / 4.0
-    reorient_tolerance: float = math.radians(0.5)
+    peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
+                               '(Algorithm 1: 45 deg)', deg=True)
+    explore_dphi: float = param(-math.pi / 4.0, 'delta phi of the exploratory action '
+                                '(Algorithm 1: -45 deg)', deg=True)
+    reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
+                                      'exceeds this', deg=True)
     full_obs_tolerance: float = 1e-9
     forbidden_margin_deg: float = 5.0
     guard_enabled: bool = True
