@@ -48,7 +48,7 @@ class GeometryConfig:
     urdf_path: str = param('', "arm URDF file; empty: example-robot-data's UR5")
     force_sign: float = param(1.0, '+1: the wrench is the force the strap exerts on the tool '
                               '(tip towards hinge); -1: the reaction', low=-1.0, high=1.0)
-    initial_peeled: float = param(0.1, "prior peeled length r at the start [m] (paper: 10 cm)",
+    initial_peeled: float = param(0.1, 'prior peeled length r at the start [m] (paper: 10 cm)',
                                   low=0.005, high=2.0)
 
     def __post_init__(self) -> None:
@@ -62,7 +62,8 @@ class GeometryConfig:
         if not self.base_frame or not self.tool_frame:
             raise ValueError('base_frame and tool_frame must be non-empty')
         if not (math.isfinite(self.initial_peeled) and 0.005 <= self.initial_peeled <= 2.0):
-            raise ValueError(f'initial_peeled must be in [0.005, 2] m, got {self.initial_peeled!r}')
+            raise ValueError(
+                f'initial_peeled must be in [0.005, 2] m, got {self.initial_peeled!r}')
 
 
 def rpy_matrix(rpy) -> np.ndarray:
