@@ -1,6 +1,6 @@
 # Parameters of the peeling planners (velcro_controller.planner.PlannerConfig).
 # SI units (m, rad); keys ending in _deg are degrees.
-velcro_controller:
+velcro_planner:
   ros__parameters:
     step_length: 0.01                # d of the peeling action (Algorithm 1: 1 cm)
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1)

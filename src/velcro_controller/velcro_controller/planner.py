@@ -254,7 +254,7 @@ class PlannerConfig:
         return cls(**kwargs)
 
 
-def load_planner_yaml(path: str, node: str = 'velcro_controller') -> PlannerConfig:
+def load_planner_yaml(path: str, node: str = 'velcro_planner') -> PlannerConfig:
     """Read a ROS 2 parameter file (``node: ros__parameters: {...}``)."""
     import yaml
 

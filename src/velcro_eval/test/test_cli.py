@@ -87,7 +87,7 @@ def test_eval_bad_scenario_file(tmp_path, capsys):
 
 def test_eval_bad_planner_config(tmp_path, capsys):
     path = tmp_path / 'planner.yaml'
-    path.write_text('velcro_controller:\n  ros__parameters:\n    step_length: -1.0\n')
+    path.write_text('velcro_planner:\n  ros__parameters:\n    step_length: -1.0\n')
     assert evaluate.main(['--planner-config', str(path)]) == 2
     assert 'step_length' in capsys.readouterr().err
 
