@@ -20,12 +20,19 @@ class StubEstimate:
     reinitialized: bool = False
 
 
+# Algorithm 1 exactly, and Algorithm 1 with the look-ahead guard and the bend
+# compensation (the additions these tests exercise) but without the exploration
+# schedule of the current defaults.
+ALG1 = PlannerConfig().paper_exact()
+GUARD = replace(ALG1, guard_enabled=True, bend_compensation=True, explore_on_divergence=True)
+
+
 def est(theta, phi, z=0.0, r=0.2):
     return StubEstimate(np.array([0.1, 0.02, theta, phi, r]), z)
 
 
 def test_algorithm1_sequence_with_exploration():
-    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(0))
+    planner = HeuristicPlanner(ALG1, np.random.default_rng(0))
     theta, phi = 0.3, 0.3 + math.radians(70.0)
     # 1. reorient: A = [0, 0, 1, pi/2 - (phi - theta)], then F1 and F2.
     step = planner.next_step(est(theta, phi))
@@ -52,7 +59,7 @@ def test_algorithm1_sequence_with_exploration():
 
 
 def test_algorithm1_no_exploration_when_z_is_zero_and_aligned():
-    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(1))
+    planner = HeuristicPlanner(ALG1, np.random.default_rng(1))
     theta = -0.4
     phi = theta + math.pi / 2
     phases = [planner.next_step(est(theta, phi, z=0.0)).phase for _ in range(6)]
@@ -62,7 +69,7 @@ def test_algorithm1_no_exploration_when_z_is_zero_and_aligned():
 
 def test_exploration_draw_uses_injected_generator():
     z = 0.5
-    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(42))
+    planner = HeuristicPlanner(ALG1, np.random.default_rng(42))
     reference = np.random.default_rng(42)
     theta = 0.1
     phi = theta + math.pi / 2
@@ -86,7 +93,7 @@ def test_exploration_draw_uses_injected_generator():
 
 def test_same_seed_same_actions():
     def run(seed):
-        planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(seed))
+        planner = HeuristicPlanner(GUARD, np.random.default_rng(seed))
         return [planner.next_step(est(0.2, 0.2 + math.pi / 2, z=0.3)).phase
                 for _ in range(50)]
 
@@ -94,7 +101,7 @@ def test_same_seed_same_actions():
 
 
 def test_divergence_flag_forces_exploration():
-    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(0))
+    planner = HeuristicPlanner(replace(ALG1, explore_on_divergence=True), np.random.default_rng(0))
     e = est(0.0, math.pi / 2)
     assert planner.next_step(e).phase == 'peel'
     e.diverged = True
@@ -131,13 +138,13 @@ def test_guard_shortens_the_step():
     # phi - theta = 9.7 deg after a 1 cm peel (inside 5 + 10 deg) but 17.9 deg
     # after 5 mm: the guard halves the step.
     e, parts = _guard_case(0.2)
-    planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(0))
+    planner = HeuristicPlanner(GUARD, np.random.default_rng(0))
     step = planner.next_step(e, parts)
     assert step.phase == 'peel' and step.guarded
     assert step.action.d == pytest.approx(0.005)
     assert planner.guard_stats.shortened == 1
     # Without the guard the full step is commanded.
-    planner = HeuristicPlanner(PlannerConfig(guard_enabled=False), np.random.default_rng(0))
+    planner = HeuristicPlanner(ALG1, np.random.default_rng(0))
     step = planner.next_step(e, parts)
     assert step.phase == 'peel' and not step.guarded
     assert step.action.d == pytest.approx(0.01)
@@ -147,12 +154,12 @@ def test_guard_explores_when_the_hinge_track_is_long_enough():
     # Half of the particles say the strap is folded back (phi - theta = 170 deg):
     # no step is safe.
     e, parts = _guard_case(0.5, risky_theta_deg=-80.0, risky_r=0.2)
-    planner = HeuristicPlanner(PlannerConfig(guard_explore_baseline=0.03),
+    planner = HeuristicPlanner(replace(GUARD, guard_explore_baseline=0.03),
                                np.random.default_rng(0))
     # First call: no hinge track since the start, so the guard peels its shortest step.
     step = planner.next_step(e, parts)
     assert (step.phase, step.guarded) == ('peel', True)
-    assert step.action.d == pytest.approx(PlannerConfig().guard_min_step)
+    assert step.action.d == pytest.approx(GUARD.guard_min_step)
     assert planner.guard_stats.gave_up == 1
     # 4 cm later (>= the 3 cm baseline) it explores instead: F1, F2, theta estimator, F3.
     e.mean[4] += 0.04
@@ -166,14 +173,14 @@ def test_guard_explores_when_the_hinge_track_is_long_enough():
     assert step.phase == 'peel' and step.guarded
     # Weighted: the risky particles carry no weight, so the full step is fine.
     weights = np.where(np.arange(len(parts)) < 50, 1e-6, 1.0)
-    planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(0))
+    planner = HeuristicPlanner(GUARD, np.random.default_rng(0))
     step = planner.next_step(e, parts, weights)
     assert step.phase == 'peel' and step.action.d == pytest.approx(0.01)
 
 
 def test_guard_flags_run_away_peels():
     # Near phi - theta = 175 deg a 1 cm tip move peels decimetres (eq. 3): at risk.
-    planner = HeuristicPlanner(PlannerConfig(guard_margin_deg=0.0, guard_curvature=0.0),
+    planner = HeuristicPlanner(replace(GUARD, guard_margin_deg=0.0, guard_curvature=0.0),
                                np.random.default_rng(0))
     state = np.array([0.0, 0.0, 0.0, math.radians(170.0), 0.1])
     alpha = math.radians(125.0)    # 45 deg below the strap, as after a wrong reorientation
@@ -244,7 +251,7 @@ def test_planner_needs_injected_rng():
         HeuristicPlanner(PlannerConfig())
     with pytest.raises(TypeError):
         HeuristicPlanner(PlannerConfig(), rng=np.random.RandomState(0))
-    planner = HeuristicPlanner(PlannerConfig(), np.random.default_rng(0))
+    planner = HeuristicPlanner(GUARD, np.random.default_rng(0))
     with pytest.raises(ValueError):
         planner.next_step(StubEstimate(np.array([0.0, 0.0, np.inf, 0.0, 0.1])))
 
@@ -259,7 +266,7 @@ def _two_peels_then_f2(planner, r0, r_reported):
 
 
 def test_bend_compensation_offsets_theta_when_the_strap_peels_too_fast():
-    planner = HeuristicPlanner(PlannerConfig(guard_curvature=0.0), np.random.default_rng(0))
+    planner = HeuristicPlanner(replace(GUARD, guard_curvature=0.0), np.random.default_rng(0))
     # Each 1 cm peel at phi - theta = 90 deg should peel 7.07 mm; F2 reports twice that:
     # gain 1.41 -> cos(psi) = 0.707 / 1.41 - 1 -> psi = 120 deg, theta 30 deg lower.
     step = _two_peels_then_f2(planner, 0.2, 0.2 + 2 * 2 * 0.00707)
@@ -274,8 +281,57 @@ def test_bend_compensation_offsets_theta_when_the_strap_peels_too_fast():
 
 
 def test_bend_compensation_ignores_small_errors_and_is_off_without_guard():
-    for cfg, factor in ((PlannerConfig(), 1.1), (PlannerConfig(guard_enabled=False), 2.0),
-                        (PlannerConfig(bend_compensation=False), 2.0)):
+    for cfg, factor in ((GUARD, 1.1), (ALG1, 2.0),
+                        (replace(GUARD, bend_compensation=False), 2.0)):
         planner = HeuristicPlanner(cfg, np.random.default_rng(0))
         _two_peels_then_f2(planner, 0.2, 0.2 + 2 * factor * 0.00707)
         assert planner.theta_offset == 0.0
+
+
+def test_paper_exact_is_algorithm1():
+    cfg = PlannerConfig().paper_exact()
+    assert not cfg.guard_enabled and not cfg.bend_compensation
+    assert not cfg.explore_on_divergence and not cfg.explore_until_theta
+    assert cfg.explore_spacing == 0.0 and cfg.explore_theta_std == 0.0
+    assert cfg.explore_dphi == pytest.approx(-math.pi / 4)
+
+
+@dataclass
+class FitStub:
+    """The part of a theta fit the exploration schedule reads."""
+
+    curvature: float
+
+
+def _peel_then_decide(planner, r0, r1, fit=None, z=0.0):
+    e = est(0.0, math.pi / 2, z=z, r=r0)
+    e.theta_fit = fit
+    assert planner.next_step(e).phase in ('peel', 'reorient')
+    e = est(0.0, math.pi / 2, z=z, r=r1)
+    e.theta_fit = fit
+    return planner.next_step(e).phase
+
+
+def test_exploration_spacing_shrinks_with_the_track_curvature():
+    cfg = replace(ALG1, explore_spacing=0.05, explore_spacing_min=0.01,
+                  explore_turn=math.radians(3.0))
+    # Flat (no curvature): 2 cm of peel is below the 5 cm spacing.
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    assert _peel_then_decide(planner, 0.20, 0.22, FitStub(0.0)) == 'peel'
+    # A bend of 5 /m: 3 deg / 5 = 1 cm, so 2 cm is enough to explore.
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    assert _peel_then_decide(planner, 0.20, 0.22, FitStub(5.0)) == 'explore'
+
+
+def test_explore_until_theta_triangulates_before_the_first_peel():
+    cfg = replace(ALG1, explore_until_theta=True)
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    e = est(0.0, math.pi / 2)
+    e.theta_fit = None
+    phases = []
+    for _ in range(4):
+        step = planner.next_step(e)
+        phases.append(step.phase)
+    # Explore, rotate back (the exploration may have turned towards the
+    # surface), peel once, explore again (now two hinges: a theta).
+    assert phases == ['explore', 'reorient', 'peel', 'explore']

@@ -44,7 +44,7 @@ rclpy, message packages or the simulator.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from typing import Optional, Tuple
 
@@ -179,8 +179,9 @@ class PlannerConfig:
     step_length: float = 0.01
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg)', deg=True)
-    explore_dphi: float = param(-math.pi / 4.0, 'delta phi of the exploratory action '
-                                '(Algorithm 1: -45 deg)', deg=True)
+    explore_dphi: float = param(-math.pi / 6.0, 'delta phi of the exploratory action '
+                                '(Algorithm 1: -45 deg; -30 deg triangulates the hinge to '
+                                '~2 mm at 60 % of the cost)', deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
                                       'exceeds this', deg=True)
     full_obs_tolerance: float = 1e-9
@@ -191,13 +192,27 @@ class PlannerConfig:
     guard_min_step: float = 0.001
     guard_explore_baseline: float = 0.03
     guard_samples: int = 250
-    bend_compensation: bool = True
+    bend_compensation: bool = False
     bend_gain: float = 0.4
     bend_deadband: float = 0.25
     bend_max_deg: float = 45.0
     guard_curvature: float = 10.0
     guard_max_peel: float = 0.03
     explore_on_divergence: bool = True
+    explore_spacing: float = param(0.05, 'explore once the estimated r grew this much since the '
+                                   'last exploration (0: off; beyond Algorithm 1) [m]',
+                                   low=0.0, high=1.0)
+    explore_spacing_min: float = param(0.01, 'shortest spacing on a bend [m]', low=0.0,
+                                       high=1.0)
+    explore_turn: float = param(math.radians(3.0), 'theta turn the track curvature may '
+                                'accumulate between explorations', low=0.0, high=math.pi,
+                                deg=True)
+    explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
+                                      'until the filter has a theta measurement (beyond '
+                                      'Algorithm 1)')
+    explore_theta_std: float = param(0.0, "explore when the particles' theta std exceeds this "
+                                     '(0: off; beyond Algorithm 1)', low=0.0, high=math.pi,
+                                     deg=True)
 
     def __post_init__(self) -> None:
         _check_range('step_length', self.step_length, 0.0, 0.1, low_open=True)
@@ -227,11 +242,18 @@ class PlannerConfig:
         _check_range('bend_gain', self.bend_gain, 0.0, 1.0)
         _check_range('bend_deadband', self.bend_deadband, 0.0, 10.0)
         _check_range('bend_max_deg', self.bend_max_deg, 0.0, 90.0)
+        _check_range('explore_theta_std', self.explore_theta_std, 0.0, math.pi)
         if (isinstance(self.guard_samples, bool)
                 or not isinstance(self.guard_samples, (int, np.integer))
                 or self.guard_samples < 1):
             raise ValueError(
                 f'PlannerConfig.guard_samples must be an int >= 1, got {self.guard_samples!r}')
+
+    def paper_exact(self) -> 'PlannerConfig':
+        """Return this config as Algorithm 1 exactly (every addition beyond the paper off)."""
+        return replace(self, explore_dphi=-math.pi / 4.0, guard_enabled=False,
+                       bend_compensation=False, explore_on_divergence=False,
+                       explore_spacing=0.0, explore_until_theta=False, explore_theta_std=0.0)
 
     @classmethod
     def from_dict(cls, params: dict) -> 'PlannerConfig':
@@ -268,6 +290,15 @@ def load_planner_yaml(path: str, node: str = 'velcro_planner') -> PlannerConfig:
         return PlannerConfig.from_dict(params)
     except (TypeError, ValueError) as err:
         raise ValueError(f'{path}: {err}') from None
+
+
+def estimate_std(estimate, column: int) -> float:
+    """Return ``estimate.std[column]`` (0 when the estimate carries no finite std)."""
+    std = getattr(estimate, 'std', None)
+    if std is None:
+        return 0.0
+    value = float(np.asarray(std, dtype=float).reshape(-1)[column])
+    return value if math.isfinite(value) else 0.0
 
 
 def _weighted_fraction(mask: np.ndarray, weights: Optional[np.ndarray]) -> float:
@@ -323,6 +354,9 @@ class HeuristicPlanner:
         self._pred_dr = 0.0
         self._peeled_d = 0.0
         self._after_nonpeel = True
+        self._blind_explorations = 0
+        self._undo_blind = False
+        self._explored_since_peel = False
         self.guard_stats = GuardStats()
         self.last_z: Optional[float] = None
         self.last_draw: Optional[float] = None
@@ -348,6 +382,10 @@ class HeuristicPlanner:
                     particles = np.array(particles, dtype=float)
                     particles[:, THETA] -= self.theta_offset
         step = self._next_step(estimate, mean, particles, weights)
+        if step.phase == EXPLORE:
+            self._explored_since_peel = True
+        elif step.action.s == 0:
+            self._explored_since_peel = False
         if step.action.s == 0:
             dr, _, _ = peel_increment(mean[None, :], step.action.alpha, step.action.d)
             self._pred_dr += float(dr[0])
@@ -378,6 +416,28 @@ class HeuristicPlanner:
     def _next_step(self, estimate, mean: np.ndarray, particles: Optional[np.ndarray],
                    weights: Optional[np.ndarray]) -> PlannedStep:
         cfg = self.config
+        if self._r_at_explore is None:
+            self._r_at_explore = float(mean[R])
+        blind = (cfg.explore_until_theta and getattr(estimate, 'theta_fit', None) is None
+                 and self._blind_explorations < 3)
+        if blind:
+            if not self._explored_since_peel:
+                self._blind_explorations += 1
+                self._undo_blind = True
+                return self._explore(mean)
+            if self._undo_blind:
+                # Rotate back: psi is unknown, so the exploration may have
+                # turned the strap towards the surface.
+                self._undo_blind = False
+                return PlannedStep(Action(0.0, 0.0, 1, -float(cfg.explore_dphi)), (F1, F2),
+                                   False, REORIENT)
+            # theta is not measured yet: do not reorient on the prior; peel one
+            # step as Algorithm 1 would, then triangulate the hinge again.
+            self._phase = EXPLORE
+            step = self._peel(mean, particles, weights)
+            if step.phase == EXPLORE:
+                self._phase = REORIENT
+            return step
         if self._phase == EXPLORE:
             # Decide s from the health index z of the F1 update after the peel.
             z = float(getattr(estimate, 'health_index', 0.0))
@@ -388,7 +448,9 @@ class HeuristicPlanner:
                 bool(getattr(estimate, 'diverged', False))
                 or bool(getattr(estimate, 'reinitialized', False)))
             self._phase = REORIENT
-            if draw < z or flagged:
+            uncertain = (cfg.explore_theta_std > 0.0 and estimate_std(estimate, THETA)
+                         > cfg.explore_theta_std)
+            if draw < z or flagged or uncertain or self._spacing_due(estimate, mean):
                 return self._explore(mean)
         if self._phase == REORIENT:
             self._phase = PEEL
@@ -400,6 +462,20 @@ class HeuristicPlanner:
         if step.phase == PEEL:
             self._phase = EXPLORE
         return step
+
+    def _spacing_due(self, estimate, mean: np.ndarray) -> bool:
+        """Return True when r grew by the curvature-dependent spacing since exploring."""
+        cfg = self.config
+        if cfg.explore_spacing <= 0.0:
+            return False
+        if self._r_at_explore is None:
+            self._r_at_explore = float(mean[R])
+        fit = getattr(estimate, 'theta_fit', None)
+        kappa = abs(float(getattr(fit, 'curvature', 0.0) or 0.0)) if fit is not None else 0.0
+        spacing = cfg.explore_spacing
+        if kappa > 0.0 and cfg.explore_turn > 0.0:
+            spacing = min(spacing, max(cfg.explore_spacing_min, cfg.explore_turn / kappa))
+        return float(mean[R]) - self._r_at_explore >= spacing
 
     def _explore(self, mean: np.ndarray, guarded: bool = False) -> PlannedStep:
         self._phase = REORIENT

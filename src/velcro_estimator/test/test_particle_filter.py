@@ -42,7 +42,8 @@ def test_config_validation_names_field_and_range():
     cases = {
         'num_particles': 1, 'sigma_beta': 0.0, 'sigma_tip': -1.0, 'sigma_theta': math.nan,
         'process_theta_per_m': -0.1, 'prior_r_mean': 0.0, 'prior_psi_halfwidth': 2.0,
-        'roughening_k': -1.0, 'resampling': 'bogus', 'theta_decay': 0.0,
+        'roughening_k': -1.0, 'resampling': 'bogus', 'decomposition': 'both',
+        'theta_source': 'x', 'rotation_sigma_tip': 0.0,
         'health_low': 1.0, 'health_high': 1.5, 'divergence_log_likelihood': 1.0,
         'theta_curvature_feedforward': 1, 'max_peel_per_d': 0.0,
     }
@@ -51,14 +52,32 @@ def test_config_validation_names_field_and_range():
             FilterConfig(**{name: value})
     with pytest.raises(ValueError, match='num_particles'):
         FilterConfig(num_particles=10.5)
+    with pytest.raises(ValueError, match='ThetaFitConfig.decay must be'):
+        FilterConfig.from_mapping({'theta_fit.decay': 0.0})
 
 
 def test_config_from_mapping():
-    cfg = FilterConfig.from_mapping({'num_particles': 500, 'sigma_tip': 1})
+    cfg = FilterConfig.from_mapping({'num_particles': 500, 'sigma_tip': 1,
+                                     'sigma_beta_deg': 2.0, 'theta_fit.decay': 0.5})
     assert cfg.num_particles == 500 and isinstance(cfg.sigma_tip, float)
+    assert cfg.sigma_beta == pytest.approx(math.radians(2.0))
+    assert cfg.theta_fit_config().decay == 0.5 == cfg.theta_fit.decay
     with pytest.raises(ValueError, match='unknown'):
         FilterConfig.from_mapping({'num_particle': 5})
-    assert FilterConfig().theta_fit_config().decay == FilterConfig().theta_decay
+    with pytest.raises(ValueError, match='unknown'):
+        FilterConfig.from_mapping({'sigma_beta': 0.01})   # degrees: sigma_beta_deg
+
+
+def test_paper_exact_switches_every_addition_off():
+    paper = FilterConfig().paper_exact()
+    assert paper.decomposition == 'paper' and not paper.rotation_update
+    assert paper.theta_source == 'fit' and not paper.sigma_beta_adaptive
+    assert not paper.theta_curvature_feedforward and not paper.fit_hinge_std
+    assert paper.tip_phi_inflation == 0.0 == paper.tip_jitter_per_m == paper.tip_jitter_min
+    assert paper.theta_fit.decay_length is None and paper.theta_fit.noise_scale == 0.0
+    # The paper's own parameters are kept.
+    assert paper.sigma_beta == FilterConfig().sigma_beta
+    assert paper.num_particles == FilterConfig().num_particles
 
 
 def test_rng_must_be_injected():
@@ -154,8 +173,8 @@ def test_initialize_from_first_observation():
 # ------------------------------------------------------------------ decomposition
 
 
-def _spread_filter(seed=3):
-    pf, X = _initialized(seed)
+def _spread_filter(seed=3, **cfg):
+    pf, X = _initialized(seed, **{'decomposition': 'paper', **cfg})
     pf.predict(Action.peel(TILT + math.pi / 4, 0.01))     # decorrelate the columns
     return pf, X
 
@@ -173,7 +192,7 @@ def test_f1_changes_only_phi():
 
 
 def test_f2_changes_only_hinge_and_r_jointly():
-    pf, X = _initialized(3, tip_jitter_per_m=0.0, tip_jitter_min=0.0)
+    pf, X = _initialized(3, tip_jitter_per_m=0.0, tip_jitter_min=0.0, decomposition='paper')
     pf.predict(Action.peel(TILT + math.pi / 4, 0.01))
     pf.update_beta(expected_beta(X))
     before = pf.particles.copy()
@@ -184,6 +203,17 @@ def test_f2_changes_only_hinge_and_r_jointly():
     assert not np.array_equal(after[:, R], before[:, R])
     rows_before = {tuple(row) for row in before[:, [HX, HY, R]]}
     assert {tuple(row) for row in after[:, [HX, HY, R]]} <= rows_before   # resampled jointly
+
+
+def test_joint_decomposition_resamples_whole_particles():
+    pf, X = _spread_filter(decomposition='joint')
+    before = pf.particles.copy()
+    pf.update_beta(expected_beta(X) + 0.01)
+    after = pf.particles
+    # Every row of the result is a row of the prediction (whole particles copied),
+    # so theta is selected together with phi.
+    assert {tuple(row) for row in after} <= {tuple(row) for row in before}
+    assert not np.array_equal(after[:, THETA], before[:, THETA])
 
 
 def test_f2_jitter_along_strap_keeps_tips():
@@ -360,7 +390,7 @@ def test_health_index_informative():
 @pytest.mark.parametrize('action', [Action.peel(TILT + math.pi / 4, 0.01),
                                     Action.rotate(-math.pi / 4)])
 def test_reference_loop_matches_vectorized_step(action):
-    pf, X = _initialized(9, sigma_beta_adaptive=False)
+    pf, X = _initialized(9, sigma_beta_adaptive=False, decomposition='paper')
     pf.predict(Action.peel(TILT + math.pi / 4, 0.01))
     pf.update_beta(expected_beta(X))
     X0 = pf.particles.copy()

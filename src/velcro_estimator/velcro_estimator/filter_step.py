@@ -10,7 +10,11 @@ place that maps the planner's update list onto the filter, so the evaluation
   hinge otherwise);
 * ``F1`` (eq. 5, beta) and ``F2`` (eq. 6, tip) only when the strap was taut at
   the observation -- a slack strap's force direction says nothing about phi;
-* ``F3`` (eq. 7) after the auxiliary theta estimator when asked.
+* ``F3`` (eq. 7) after the auxiliary theta estimator when asked;
+* after a non-peeling action with ``F2`` listed, the rotation geometry
+  (:meth:`ParticleFilter.update_rotation`, beyond the paper, switched by
+  ``FilterConfig.rotation_update``): the filter remembers the last taut tip,
+  which is where the rotation started.
 """
 
 from dataclasses import dataclass
@@ -54,14 +58,19 @@ def filter_step(pf: ParticleFilter, action: Action, updates: Sequence[str],
     """
     updates = check_updates(updates)
     z = None
+    tip = np.asarray(obs.tip, dtype=float)
+    before = pf.last_tip
     pf.predict(action)
     for update in updates:
         if update == F1 and obs.taut:
             z = pf.update_beta(float(obs.beta)).health_index
         elif update == F2 and obs.taut:
-            pf.update_tip(np.asarray(obs.tip, dtype=float))
+            pf.update_tip(tip)
+            if (pf.config.rotation_update and not action.is_peeling and before is not None):
+                pf.update_rotation(before, tip, action.dphi)
         elif update == F3 and run_theta_estimator:
             pf.run_theta_estimator()
+    pf.remember_tip(tip if obs.taut else None)
     return z
 
 

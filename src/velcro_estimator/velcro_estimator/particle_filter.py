@@ -40,18 +40,30 @@ turn theta by the curvature of the last arc fit. Bad observations raise
 vanish the filter re-initializes around the last good estimate and flags it.
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, replace
 import math
 from typing import Mapping, Optional
 
 import numpy as np
 
+from velcro_estimator import params
+from velcro_estimator.hinge_track import HingeTrack, HingeTrackConfig, triangulate_rotation
+from velcro_estimator.params import param
 from velcro_estimator.strap_model import (
     _DEGENERATE_EPS, Action, HX, HY, PEELING, PHI, R, STATE_DIM, THETA, tip_position,
     wrap_angle)
-from velcro_estimator.theta_estimator import ThetaEstimator, ThetaFit, ThetaFitConfig
+from velcro_estimator.theta_estimator import ThetaEstimator, ThetaFit, ThetaFitConfig, TRACK
 
 RESAMPLING_METHODS = ('systematic', 'stratified', 'multinomial')
+#: 'paper': each update resamples only its own columns (F1: phi; F2: h, r;
+#: F3: theta); 'joint': every update resamples whole particles (a plain
+#: bootstrap filter), so the correlations the transition creates between
+#: theta and the hinge track survive the updates.
+DECOMPOSITIONS = ('paper', 'joint')
+#: Where F3's theta comes from: 'fit' the line/arc fit of the F2 hinge means
+#: (the paper's auxiliary estimator), 'track' the smoother of the hinges
+#: triangulated from rotations (hinge_track).
+THETA_SOURCES = ('fit', 'track')
 
 
 class InvalidObservation(ValueError):
@@ -67,105 +79,114 @@ class FilterConfig:
     """
     Every tunable of the particle filter, in SI units (m, rad).
 
-    Measurement noise (the Gaussians of eqs. 5-7):
-      sigma_beta: F1 std of beta (rad); set it to the force sensor's noise.
-      sigma_beta_adaptive: estimate sigma_1 online from the F1 innovations
-        after non-peeling actions (prior sigma_beta with weight
-        sigma_beta_prior_weight, clipped to [sigma_beta_min, sigma_beta_max]);
-        for an unknown sensor noise. The health index uses the adapted value.
-      sigma_tip: F2 std of each tip coordinate (m), the tip measurement noise.
-      tip_phi_inflation: F2 keeps phi fixed, so the tip residual normal to the
-        strap also contains r times the particle's phi error; that axis of the
-        covariance is inflated by tip_phi_inflation * r^2 * var(phi) (times 2
-        when each particle's own phi is used). 0 gives the literal eq. (6).
-      tip_use_mean_phi: evaluate eq. (6) with the circular mean of phi instead
-        of each particle's phi (a Rao-Blackwellized tip likelihood).
-      tip_jitter_per_m, tip_jitter_min (m): roughening of h and r at the first
-        F2 after peeling. One tip observation cannot see a shift of the hinge
-        along the strap (H -= delta u(phi), r += delta keeps the tip), so the
-        peel model's error in that direction would never be corrected; delta ~
-        N(0, s^2), s = max(tip_jitter_min, tip_jitter_per_m * peeled length
-        since the last F2), spreads the particles along it before the
-        weighting (the weights are unchanged by construction) and the next F2
-        from another phi (Algorithm 1 rotates between them) picks the right
-        delta: a triangulation of the hinge.
-      sigma_theta: F3 std of the theta residual of eq. (7) (rad); the fit's
-        own sigma is added in quadrature.
-    Process noise, std per metre peeled (linear in the peeled length dr of
-    each particle, so a slack move adds none):
-      process_r_per_m (m/m): error of the peeled amount; it moves H along
-        theta and r together (inextensible strap, r stays the arc length).
-      process_h_per_m (m/m): hinge offset normal to theta (surface shape).
-      process_phi_per_m (rad/m), process_theta_per_m (rad/m, the random walk
-        of eq. 7).
-      process_phi_per_rad: phi std per radian of a non-peeling rotation.
-      theta_curvature_feedforward: if True, a peeling step also turns theta by
-        the curvature of the last arc fit times dr (reduces the bias of eq. 7).
-      max_peel_per_d: cap of a particle's dr per metre of tip motion (> 0);
-        only particles whose theta makes the move nearly degenerate (a shear
-        pull, denominator of eq. 3 -> 0) reach it.
-    Prior (initialize):
-      prior_r_mean, prior_r_std, prior_r_min (m); prior_psi_halfwidth (rad):
-      theta = phi - pi/2 + U(-halfwidth, halfwidth).
-    Roughening of theta after F3 (Gordon et al.): std = roughening_k * E *
-      N^(-1 / roughening_dim), E the range of theta, at least roughening_min_std.
-    Auxiliary theta estimator: theta_* fields (see ThetaFitConfig;
-      theta_decay_length 0 means None there: decay per sample);
-      theta_fit_max_sigma (rad): F3 is skipped when the fit is less certain.
-    Health index: health_low, health_high (the paper's 0.1 and 0.9).
-    Divergence: when the best particle's log-likelihood (peak 0) is below
-      divergence_log_likelihood, the weights are considered to have vanished
-      and the filter re-initializes around the last good estimate with the
-      spreads reinit_h_std (m), reinit_r_std (m), reinit_theta_std (rad).
+    The paper's filter needs: num_particles, sigma_beta (eq. 5), sigma_tip
+    (eq. 6), sigma_theta and process_theta_per_m (eq. 7), the process noise
+    of eq. (3), the prior, the F3 roughening and the health thresholds. The
+    rest is beyond the paper, each with a switch or a zero that turns it off
+    (:meth:`paper_exact` returns the config with all of them off):
+
+    * ``decomposition='joint'``: every update resamples whole particles, so
+      the correlation the peel transition builds between theta and the hinge
+      track survives (the paper resamples only the update's own columns).
+    * ``rotation_update``: after a non-peeling action the tips before and
+      after are both r from the hinge and subtend the rotation there
+      (:meth:`ParticleFilter.update_rotation`); the triangulated hinges feed
+      ``theta_source='track'``, the bounded-curvature smoother of
+      :mod:`velcro_estimator.hinge_track`, instead of the line/arc fit of the
+      F2 means (``'fit'``, the paper's auxiliary estimator, ``theta_fit``).
+    * ``sigma_beta_adaptive``: sigma_1 estimated online from the F1
+      innovations after rotations.
+    * ``tip_phi_inflation``, ``tip_jitter_*``: F2's covariance across the
+      strap inflated by r^2 var(phi); h, r roughened along the strap at the
+      first F2 after a peel (the direction one tip cannot see).
+    * ``theta_curvature_feedforward``: a peel turns theta by the curvature
+      of the last theta fit times dr.
+    * divergence handling (``divergence_log_likelihood``, ``reinit_*``).
+
+    Every field's one-line reason is its parameter description (``param``).
     """
 
-    num_particles: int = 1000
-    sigma_beta: float = math.radians(1.0)
-    sigma_beta_adaptive: bool = True
-    sigma_beta_prior_weight: float = 15.0
-    sigma_beta_min: float = math.radians(0.25)
-    sigma_beta_max: float = math.radians(20.0)
-    sigma_tip: float = 0.003
-    sigma_theta: float = math.radians(2.0)
-    process_h_per_m: float = 0.05
-    process_r_per_m: float = 0.05
-    process_phi_per_m: float = 0.5
-    process_theta_per_m: float = 6.0
-    process_phi_per_rad: float = 0.005
-    theta_curvature_feedforward: bool = True
-    max_peel_per_d: float = 5.0
-    tip_phi_inflation: float = 1.0
-    tip_use_mean_phi: bool = False
-    tip_jitter_per_m: float = 0.5
-    tip_jitter_min: float = 0.001
-    prior_r_mean: float = 0.10
-    prior_r_std: float = 0.02
-    prior_r_min: float = 0.005
-    prior_psi_halfwidth: float = math.radians(70.0)
-    roughening_k: float = 0.2
-    roughening_dim: int = STATE_DIM
-    roughening_min_std: float = math.radians(0.2)
-    resampling: str = 'systematic'
-    theta_decay: float = 0.8
-    theta_max_history: int = 30
-    theta_point_noise: float = 0.002
-    theta_sigma_floor: float = math.radians(1.0)
-    theta_sigma_max: float = math.radians(90.0)
-    theta_fit_max_sigma: float = math.radians(45.0)
-    theta_arc_margin: float = 0.6
-    theta_min_radius: float = 0.02
-    theta_max_radius: float = 2.0
-    theta_min_arc_points: int = 4
-    theta_gauss_newton_iterations: int = 3
-    theta_min_spread: float = 1e-3
-    theta_noise_scale: float = 0.5
-    theta_decay_length: float = 0.08
-    health_low: float = 0.1
-    health_high: float = 0.9
-    divergence_log_likelihood: float = -50.0
-    reinit_h_std: float = 0.01
-    reinit_r_std: float = 0.01
-    reinit_theta_std: float = math.radians(10.0)
+    num_particles: int = param(1000, 'particles N', low=2)
+    sigma_beta: float = param(math.radians(1.0), 'F1 std of beta (eq. 5): the force '
+                              "sensor's direction noise", low=0.0, deg=True)
+    sigma_beta_adaptive: bool = param(True, 'estimate sigma_1 online from F1 innovations '
+                                      'after rotations (beyond the paper)')
+    sigma_beta_prior_weight: float = param(15.0, 'weight (in innovations) of sigma_beta as '
+                                           'the prior of the online estimate', low=0.0)
+    sigma_beta_min: float = param(math.radians(0.25), 'lower clip of the online sigma_1',
+                                  low=0.0, deg=True)
+    sigma_beta_max: float = param(math.radians(20.0), 'upper clip of the online sigma_1',
+                                  low=0.0, deg=True)
+    sigma_tip: float = param(0.003, 'F2 std of each tip coordinate (eq. 6) [m]', low=0.0)
+    sigma_theta: float = param(math.radians(2.0), 'F3 std of the theta residual (eq. 7); the '
+                               "fit's own sigma adds in quadrature", low=0.0, deg=True)
+    process_h_per_m: float = param(0.05, 'hinge offset normal to theta per metre peeled '
+                                   '(surface shape) [m/m]', low=0.0)
+    process_r_per_m: float = param(0.05, 'error of the peeled amount per metre peeled [m/m]',
+                                   low=0.0)
+    process_phi_per_m: float = param(0.5, 'phi noise per metre peeled [rad/m]', low=0.0)
+    process_theta_per_m: float = param(6.0, 'theta random walk of eq. (7) per metre peeled '
+                                       '[rad/m]', low=0.0)
+    process_phi_per_rad: float = param(0.005, 'phi noise per radian of a rotation', low=0.0)
+    theta_curvature_feedforward: bool = param(True, "a peel turns theta by the last fit's "
+                                              'curvature times dr (beyond the paper)')
+    max_peel_per_d: float = param(5.0, "cap of a particle's dr per metre of tip motion "
+                                  '(degenerate shear pulls of eq. 3)', low=0.0)
+    tip_phi_inflation: float = param(1.0, 'F2 covariance across the strap += this * r^2 '
+                                     'var(phi) (0: literal eq. 6)', low=0.0)
+    tip_use_mean_phi: bool = param(False, 'evaluate eq. (6) with the circular mean of phi')
+    tip_jitter_per_m: float = param(0.5, 'roughening of h, r along the strap at the first F2 '
+                                    'after peeling, per metre peeled [m/m]', low=0.0)
+    tip_jitter_min: float = param(0.001, 'its minimum [m] (0 with tip_jitter_per_m 0: off)',
+                                  low=0.0)
+    prior_r_mean: float = param(0.10, 'prior mean of r [m] (paper: 10 cm peeled)', low=0.0)
+    prior_r_std: float = param(0.02, 'prior std of r [m]', low=0.0)
+    prior_r_min: float = param(0.005, 'smallest r a particle may have [m]', low=0.0)
+    prior_psi_halfwidth: float = param(math.radians(70.0), 'prior theta = phi - 90 deg + '
+                                       "U(-w, w): the generators' psi0 range", low=0.0,
+                                       high=math.pi / 2, deg=True)
+    roughening_k: float = param(0.2, 'theta roughening after F3 (Gordon et al.): k E '
+                                'N^(-1/dim)', low=0.0)
+    roughening_dim: int = param(STATE_DIM, 'the dim of that formula', low=1)
+    roughening_min_std: float = param(math.radians(0.2), 'lower bound of the roughening std',
+                                      low=0.0, deg=True)
+    resampling: str = param('systematic', 'resampling scheme (systematic, stratified, '
+                            'multinomial)')
+    theta_fit: ThetaFitConfig = param(default_factory=ThetaFitConfig,
+                                      doc="the paper's auxiliary theta estimator (line/arc "
+                                      'fit of the F2 hinge means)')
+    fit_hinge_std: bool = param(True, 'the theta fit weights each F2 hinge mean by its spread '
+                                '(beyond the paper)')
+    theta_fit_max_sigma: float = param(math.radians(45.0), 'F3 is skipped when the theta '
+                                       'measurement is less certain', low=0.0, deg=True)
+    health_low: float = param(0.1, 'health index: likelihood below this counts as bad '
+                              '(paper 0.1)', low=0.0, high=1.0)
+    health_high: float = param(0.9, 'health index: likelihood above this counts as good '
+                               '(paper 0.9)', low=0.0, high=1.0)
+    divergence_log_likelihood: float = param(-50.0, 'weights vanished when the best '
+                                             'log-likelihood is below this', high=0.0)
+    reinit_h_std: float = param(0.01, 're-initialization spread of h [m]', low=0.0)
+    reinit_r_std: float = param(0.01, 're-initialization spread of r [m]', low=0.0)
+    reinit_theta_std: float = param(math.radians(10.0), 're-initialization spread of theta',
+                                    low=0.0, deg=True)
+    decomposition: str = param('joint', "'paper': updates resample their own columns; "
+                               "'joint': whole particles (beyond the paper)")
+    rotation_update: bool = param(True, 'weight h, r by the tips before/after a rotation '
+                                  '(beyond the paper)')
+    rotation_sigma_tip: float = param(0.0007, 'tip noise of the rotation geometry per axis [m] '
+                                      "(the tip measurement, not F2's robust sigma_tip)",
+                                      low=0.0)
+    rotation_sigma_dphi: float = param(math.radians(1.0), 'error of the executed rotation',
+                                       low=0.0, deg=True)
+    rotation_reset_log_likelihood: float = param(
+        -12.5, 'no particle explains a rotation (best log-likelihood below this): re-draw '
+        'h, r from the triangulation', high=0.0)
+    theta_source: str = param('track', "F3's theta: 'fit' (paper: line/arc fit of F2 means) "
+                              "or 'track' (smoother of triangulated hinges)")
+    track_max_std: float = param(0.003, 'triangulated hinges less certain than this [m] are '
+                                 'not added to the track', low=0.0)
+    track: HingeTrackConfig = param(default_factory=HingeTrackConfig,
+                                    doc='the bounded-curvature smoother of the hinge track')
 
     def __post_init__(self):
         """Validate every field; raise ValueError naming the field and its range."""
@@ -186,87 +207,68 @@ class FilterConfig:
 
         integer('num_particles', 2)
         for name in ('sigma_beta', 'sigma_tip', 'sigma_theta', 'prior_r_mean', 'max_peel_per_d',
-                     'prior_r_min', 'theta_point_noise', 'theta_sigma_floor',
-                     'theta_min_radius', 'reinit_h_std', 'reinit_r_std', 'reinit_theta_std',
-                     'theta_fit_max_sigma', 'sigma_beta_min', 'sigma_beta_prior_weight'):
+                     'prior_r_min', 'reinit_h_std', 'reinit_r_std', 'reinit_theta_std',
+                     'theta_fit_max_sigma', 'sigma_beta_min', 'sigma_beta_prior_weight',
+                     'rotation_sigma_tip', 'track_max_std'):
             if not real(name) > 0.0:
                 fail(name, '> 0')
         for name in ('process_h_per_m', 'process_r_per_m', 'process_phi_per_m',
                      'process_theta_per_m', 'process_phi_per_rad', 'prior_r_std',
                      'tip_phi_inflation', 'tip_jitter_per_m', 'tip_jitter_min',
-                     'roughening_k', 'roughening_min_std', 'theta_min_spread',
-                     'theta_noise_scale', 'theta_decay_length'):
+                     'roughening_k', 'roughening_min_std', 'rotation_sigma_dphi'):
             if not real(name) >= 0.0:
                 fail(name, '>= 0')
         if not real('sigma_beta_max') >= self.sigma_beta_min:
             fail('sigma_beta_max', '>= sigma_beta_min')
         if not 0.0 <= real('prior_psi_halfwidth') <= math.pi / 2:
             fail('prior_psi_halfwidth', 'in [0, pi/2] rad')
-        for name in ('theta_curvature_feedforward', 'tip_use_mean_phi', 'sigma_beta_adaptive'):
+        for name in ('theta_curvature_feedforward', 'tip_use_mean_phi', 'sigma_beta_adaptive',
+                     'rotation_update', 'fit_hinge_std'):
             if not isinstance(getattr(self, name), bool):
                 fail(name, 'a bool')
         integer('roughening_dim', 1)
         if self.resampling not in RESAMPLING_METHODS:
             fail('resampling', f'one of {RESAMPLING_METHODS}')
-        if not 0.0 < real('theta_decay') <= 1.0:
-            fail('theta_decay', 'in (0, 1]')
-        integer('theta_max_history', 2)
-        integer('theta_min_arc_points', 3)
-        integer('theta_gauss_newton_iterations', 0)
-        if not real('theta_sigma_max') >= self.theta_sigma_floor:
-            fail('theta_sigma_max', '>= theta_sigma_floor')
-        if not 0.0 < real('theta_arc_margin') <= 1.0:
-            fail('theta_arc_margin', 'in (0, 1]')
-        if not real('theta_max_radius') > self.theta_min_radius:
-            fail('theta_max_radius', '> theta_min_radius')
+        if self.decomposition not in DECOMPOSITIONS:
+            fail('decomposition', f'one of {DECOMPOSITIONS}')
+        if self.theta_source not in THETA_SOURCES:
+            fail('theta_source', f'one of {THETA_SOURCES}')
+        if not isinstance(self.theta_fit, ThetaFitConfig):
+            fail('theta_fit', 'a ThetaFitConfig')
+        if not isinstance(self.track, HingeTrackConfig):
+            fail('track', 'a HingeTrackConfig')
         if not 0.0 <= real('health_low') < 1.0:
             fail('health_low', 'in [0, 1)')
         if not self.health_low < real('health_high') <= 1.0:
             fail('health_high', 'in (health_low, 1]')
         if not real('divergence_log_likelihood') < 0.0:
             fail('divergence_log_likelihood', '< 0 (a log-likelihood; peak is 0)')
+        if not real('rotation_reset_log_likelihood') < 0.0:
+            fail('rotation_reset_log_likelihood', '< 0 (a log-likelihood; peak is 0)')
 
     def theta_fit_config(self) -> ThetaFitConfig:
-        """Return the settings of the auxiliary theta estimator."""
-        return ThetaFitConfig(
-            decay=float(self.theta_decay), max_history=int(self.theta_max_history),
-            point_noise=float(self.theta_point_noise),
-            sigma_floor=float(self.theta_sigma_floor), sigma_max=float(self.theta_sigma_max),
-            arc_margin=float(self.theta_arc_margin), min_radius=float(self.theta_min_radius),
-            max_radius=float(self.theta_max_radius),
-            min_arc_points=int(self.theta_min_arc_points),
-            gauss_newton_iterations=int(self.theta_gauss_newton_iterations),
-            min_spread=float(self.theta_min_spread),
-            noise_scale=float(self.theta_noise_scale),
-            decay_length=float(self.theta_decay_length) if self.theta_decay_length > 0 else None)
+        """Return the settings of the auxiliary theta estimator (``theta_fit``)."""
+        return self.theta_fit
+
+    def paper_exact(self) -> 'FilterConfig':
+        """Return this config with every addition beyond the paper switched off."""
+        return replace(self, sigma_beta_adaptive=False, theta_curvature_feedforward=False,
+                       tip_phi_inflation=0.0, tip_jitter_per_m=0.0, tip_jitter_min=0.0,
+                       tip_use_mean_phi=False, decomposition='paper', fit_hinge_std=False,
+                       rotation_update=False,
+                       theta_source='fit',
+                       theta_fit=replace(self.theta_fit, decay_length=0.0, noise_scale=0.0),
+                       theta_fit_max_sigma=math.pi)
 
     @classmethod
     def from_mapping(cls, values: Mapping, source: str = 'parameters') -> 'FilterConfig':
-        """Build a config from a mapping of field names; unknown keys are an error."""
-        known = {f.name: f for f in fields(cls)}
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ValueError(f'{source}: unknown FilterConfig field(s) {unknown}')
-        kwargs = {}
-        for key, value in values.items():
-            default = known[key].default
-            if isinstance(default, float) and isinstance(value, int) \
-                    and not isinstance(value, bool):
-                value = float(value)
-            kwargs[key] = value
-        return cls(**kwargs)
+        """Build a config from ROS parameter names (``_deg`` keys, dotted groups)."""
+        return params.from_params(cls, dict(values), source=source)
 
     @classmethod
     def from_yaml(cls, path: str, node: str = 'velcro_estimator') -> 'FilterConfig':
         """Read a ROS 2 parameter file (``node: ros__parameters: {...}``)."""
-        import yaml
-        with open(path, 'r', encoding='utf-8') as f:
-            data = yaml.safe_load(f) or {}
-        try:
-            params = data[node]['ros__parameters']
-        except (KeyError, TypeError):
-            raise ValueError(f'{path}: expected {node}: ros__parameters: mapping') from None
-        return cls.from_mapping(params or {}, source=path)
+        return params.load(cls, path, [node], only_known=False)
 
 
 @dataclass(frozen=True)
@@ -520,6 +522,7 @@ class ParticleFilter:
         self.rng = rng
         self._X = None
         self._theta_estimator = ThetaEstimator(config.theta_fit_config())
+        self._track = HingeTrack(config.track)
         self._last_fit = None
         self._health = 0.0
         self._reset_episode_state()
@@ -536,6 +539,7 @@ class ParticleFilter:
         self._nu_sum = 0.0
         self._nu_n = 0
         self._last_rotation = False
+        self._last_tip = None
         self.last_weights = None
 
     # ------------------------------------------------------------------ properties
@@ -557,6 +561,15 @@ class ParticleFilter:
         view = self._X.view()
         view.flags.writeable = False
         return view
+
+    @property
+    def last_tip(self) -> Optional[np.ndarray]:
+        """Return the last remembered taut tip observation (2,), or None."""
+        return None if self._last_tip is None else self._last_tip.copy()
+
+    def remember_tip(self, tip) -> None:
+        """Remember a taut tip observation (the start of the next action); None forgets."""
+        self._last_tip = None if tip is None else _finite_tip(tip).copy()
 
     @property
     def health_index(self) -> float:
@@ -604,11 +617,13 @@ class ParticleFilter:
         X[:, THETA] = wrap_angle(phi - 0.5 * math.pi + rng.uniform(-hw, hw, n))
         self._X = X
         self._theta_estimator.reset()
+        self._track.reset()
         self._last_fit = None
         innov = wrap_angle(beta - X[:, PHI] - math.pi) / cfg.sigma_beta
         self._health = health_index_from_likelihood(
             np.exp(-0.5 * innov * innov), cfg.health_low, cfg.health_high)
         self._reset_episode_state()
+        self._last_tip = tip.copy()
 
     def set_particles(self, X) -> None:
         """Replace the particles by a finite (N, 5) array (tests, warm starts)."""
@@ -731,7 +746,7 @@ class ParticleFilter:
             self._reinit_beta(beta)
             return self._info('beta', max_ll, lse, diverged=True)
         idx = resample(w, self.rng, cfg.resampling)
-        X[:, PHI] = X[idx, PHI]
+        self._resample_columns(idx, (PHI,))
         return self._info('beta', max_ll, lse)
 
     def _adapt_sigma_beta(self, beta: float) -> None:
@@ -803,9 +818,7 @@ class ParticleFilter:
             info = self._info('tip', max_ll, lse, diverged=True)
         else:
             idx = resample(w, self.rng, cfg.resampling)
-            X[:, HX] = X[idx, HX]
-            X[:, HY] = X[idx, HY]
-            X[:, R] = X[idx, R]
+            self._resample_columns(idx, (HX, HY, R))
             info = self._info('tip', max_ll, lse)
         X = self._X
         H = X[:, [HX, HY]]
@@ -818,7 +831,8 @@ class ParticleFilter:
         dev = float(circular_mean(X[:, PHI] - X[:, THETA])) - 0.5 * math.pi
         common = float(np.mean(X[:, R])) * phi_std * math.sin(dev)
         hinge_std = math.sqrt(float(np.sum(np.var(H, axis=0))) + common * common)
-        self._theta_estimator.add(hinge, hinge_std, replace=not self._peeled_since_tip,
+        self._theta_estimator.add(hinge, hinge_std if cfg.fit_hinge_std else None,
+                                  replace=not self._peeled_since_tip,
                                   s=float(np.mean(X[:, R])))
         self._peeled_since_tip = False
         self._peeled_length = 0.0
@@ -857,7 +871,9 @@ class ParticleFilter:
             self._reinit_theta(theta_obs, std)
             return self._info('theta', max_ll, lse, diverged=True)
         idx = resample(w, self.rng, cfg.resampling)
-        theta = X[idx, THETA]
+        self._resample_columns(idx, (THETA,))
+        X = self._X
+        theta = X[:, THETA]
         center = float(circular_mean(theta))
         dev = wrap_angle(theta - center)
         spread = float(np.max(dev) - np.min(dev))
@@ -866,6 +882,84 @@ class ParticleFilter:
                 cfg.roughening_min_std)
         X[:, THETA] = wrap_angle(theta + s * self.rng.standard_normal(n))
         return self._info('theta', max_ll, lse)
+
+    def update_rotation(self, tip_before, tip_after, dphi) -> Optional[UpdateInfo]:
+        """
+        Weight by the geometry of a rotation about the hinge (beyond the paper).
+
+        A non-peeling action rotates the taut strap about the hinge, so the
+        tips observed before and after it, t0 and t1, both lie at distance r
+        from H and subtend the executed angle dphi there: three constraints
+        on (h_x, h_y, r) that do not involve phi (the chord is 2 r
+        sin(|dphi| / 2), the hinge lies on the chord's perpendicular
+        bisector). Residuals: |t0 - H| - r and |t1 - H| - r (std
+        ``rotation_sigma_tip``) and r times the angle error (std
+        sqrt(2 sigma_tip^2 + (r rotation_sigma_dphi)^2)). Resamples h and r
+        (whole particles with the joint decomposition). Returns None for a
+        zero rotation (no information).
+        """
+        t0 = _finite_tip(tip_before)
+        t1 = _finite_tip(tip_after)
+        dphi = _finite_scalar(dphi, 'dphi')
+        self._require()
+        if dphi == 0.0:
+            return None
+        cfg = self.config
+        X = self._X
+        r = X[:, R]
+        ax, ay = t0[0] - X[:, HX], t0[1] - X[:, HY]
+        bx, by = t1[0] - X[:, HX], t1[1] - X[:, HY]
+        e0 = np.hypot(ax, ay) - r
+        e1 = np.hypot(bx, by) - r
+        ang = _wrap(np.arctan2(ax * by - ay * bx, ax * bx + ay * by) - dphi)
+        var_t = cfg.rotation_sigma_tip ** 2
+        var_a = 2.0 * var_t + (cfg.rotation_sigma_dphi * r) ** 2
+        ea = r * ang
+        log_lik = -0.5 * ((e0 * e0 + e1 * e1) / var_t + ea * ea / var_a)
+        tri = triangulate_rotation(t0, t1, dphi, cfg.rotation_sigma_tip)
+        if tri is not None and tri.hinge_std <= cfg.track_max_std:
+            self._track.add(tri.r, tri.hinge, tri.hinge_std)
+        w, lse, max_ll = self._normalize(log_lik)
+        if w is None or max_ll < cfg.rotation_reset_log_likelihood:
+            if tri is None or tri.hinge_std > cfg.track_max_std:
+                return self._info('rotation', max_ll, lse)
+            # No particle explains the rotation: re-draw h, r (and phi) from the
+            # triangulation, keeping each particle's theta.
+            self._reset_from_triangulation(tri, t0, t1, dphi)
+            return self._info('rotation', max_ll, lse, diverged=True)
+        idx = resample(w, self.rng, cfg.resampling)
+        self._resample_columns(idx, (HX, HY, R))
+        return self._info('rotation', max_ll, lse)
+
+    def _reset_from_triangulation(self, tri, t0, t1, dphi) -> None:
+        """Draw H, r from a triangulation's spread; phi points at the newest tip."""
+        X = self._X
+        n = X.shape[0]
+        rng = self.rng
+        half = 0.5 * abs(wrap_angle(dphi))
+        chord = t1 - t0
+        c = float(np.hypot(chord[0], chord[1]))
+        normal = np.array([-chord[1], chord[0]]) / c
+        along = chord / c
+        sign = 1.0 if dphi > 0.0 else -1.0
+        r = np.maximum(tri.r + tri.r_std * rng.standard_normal(n), 0.5 * c + 1e-6)
+        off = self.config.rotation_sigma_tip / math.sqrt(2.0) * rng.standard_normal(n)
+        mid = 0.5 * (t0 + t1)
+        depth = np.sqrt(np.maximum(r * r - 0.25 * c * c, 0.0))
+        X[:, HX] = mid[0] + sign * depth * normal[0] + off * along[0]
+        X[:, HY] = mid[1] + sign * depth * normal[1] + off * along[1]
+        X[:, R] = r
+        X[:, PHI] = np.arctan2(t1[1] - X[:, HY], t1[0] - X[:, HX])
+        del half
+
+    def _resample_columns(self, idx: np.ndarray, columns) -> None:
+        """Copy the resampled rows of ``columns`` (of every column when 'joint')."""
+        X = self._X
+        if self.config.decomposition == 'joint':
+            self._X = np.asfortranarray(X[idx])
+            return
+        for c in columns:
+            X[:, c] = X[idx, c]
 
     def run_theta_estimator(self) -> Optional[UpdateInfo]:
         """
@@ -877,8 +971,15 @@ class ParticleFilter:
         and repeated fits of overlapping histories are not independent).
         """
         self._require()
-        hinge = np.mean(self._X[:, [HX, HY]], axis=0)
-        fit = self._theta_estimator.fit(hinge)
+        if self.config.theta_source == 'track':
+            tf = self._track.fit(float(np.mean(self._X[:, R])))
+            if tf is None:
+                return None
+            fit = ThetaFit(theta=tf.theta, sigma=tf.sigma, model=TRACK, residual=0.0,
+                           kappa=tf.curvature)
+        else:
+            hinge = np.mean(self._X[:, [HX, HY]], axis=0)
+            fit = self._theta_estimator.fit(hinge)
         if fit is None:
             return None
         self._last_fit = fit

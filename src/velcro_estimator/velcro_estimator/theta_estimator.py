@@ -22,8 +22,12 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from velcro_estimator.params import param
+
 LINE = 'line'
 ARC = 'arc'
+#: A fit of the triangulated hinge track (:mod:`velcro_estimator.hinge_track`).
+TRACK = 'track'
 
 
 @dataclass(frozen=True)
@@ -56,19 +60,26 @@ class ThetaFitConfig:
         the particle spread after a single-view F2 overstates the error).
     """
 
-    decay: float = 0.8
-    max_history: int = 30
-    point_noise: float = 0.002
-    sigma_floor: float = math.radians(1.0)
-    sigma_max: float = math.radians(90.0)
-    arc_margin: float = 0.6
-    min_radius: float = 0.02
-    max_radius: float = 2.0
-    min_arc_points: int = 4
-    gauss_newton_iterations: int = 3
-    min_spread: float = 1e-3
-    noise_scale: float = 0.5
-    decay_length: Optional[float] = None
+    decay: float = param(0.8, 'weight ratio of consecutive hinge samples', low=0.0, high=1.0)
+    max_history: int = param(30, 'hinge samples kept', low=2)
+    point_noise: float = param(0.002, 'assumed std of a hinge estimate [m]', low=0.0)
+    sigma_floor: float = param(math.radians(1.0), 'lower bound of the fit sigma', low=0.0,
+                               deg=True)
+    sigma_max: float = param(math.radians(90.0), 'upper bound of the fit sigma', low=0.0,
+                             deg=True)
+    arc_margin: float = param(0.6, 'the arc must beat the line rms by this factor', low=0.0,
+                              high=1.0)
+    min_radius: float = param(0.02, 'smallest plausible arc radius [m]', low=0.0)
+    max_radius: float = param(2.0, 'largest plausible arc radius [m]', low=0.0)
+    min_arc_points: int = param(4, 'samples needed for an arc fit', low=3)
+    gauss_newton_iterations: int = param(3, 'geometric refinement steps of the circle fit',
+                                         low=0)
+    min_spread: float = param(1e-3, 'extent of the samples below which no direction is '
+                              'estimated [m]', low=0.0)
+    noise_scale: float = param(0.5, "share of the samples' own std in the residual scale "
+                               '(beyond the paper; 0: off)', low=0.0)
+    decay_length: Optional[float] = param(0.08, 'weights decay with arc length over this [m] '
+                                          '(None or 0: per sample)', low=0.0)
 
     def __post_init__(self):
         """Validate every field with a ValueError naming it and its range."""
@@ -94,8 +105,10 @@ class ThetaFitConfig:
               'an int >= 0')
         check('min_spread', lambda v: finite(v) and v >= 0.0, '>= 0 (m)')
         check('noise_scale', lambda v: finite(v) and v >= 0.0, '>= 0')
-        check('decay_length', lambda v: v is None or (finite(v) and v > 0.0),
-              'None or > 0 (m)')
+        check('decay_length', lambda v: v is None or (finite(v) and v >= 0.0),
+              'None or >= 0 (m)')
+        if self.decay_length == 0.0:
+            object.__setattr__(self, 'decay_length', None)
 
 
 @dataclass(frozen=True)
@@ -110,6 +123,7 @@ class ThetaFit:
     center: circle centre (2,) for an arc, else None.
     radius: circle radius (m) for an arc, else None.
     turn: +1 for travel counter-clockwise along the arc, -1 clockwise, 0 for a line.
+    kappa: the signed curvature of a 'track' fit (1/m), else None.
     """
 
     theta: float
@@ -119,10 +133,13 @@ class ThetaFit:
     center: Optional[Tuple[float, float]] = None
     radius: Optional[float] = None
     turn: float = 0.0
+    kappa: Optional[float] = None
 
     @property
     def curvature(self) -> float:
         """Signed curvature d theta / d s of the fit (1/m; 0 for a line)."""
+        if self.kappa is not None:
+            return float(self.kappa)
         if self.model != ARC or not self.radius:
             return 0.0
         return self.turn / self.radius

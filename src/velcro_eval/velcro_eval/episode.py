@@ -40,6 +40,11 @@ from velcro_estimator.filter_step import filter_step, initialize, StepObservatio
 from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA
 
 METHODS = ('full_obs', 'pf_heuristic')
+#: Diagnostic oracles (never part of the method): what of the truth the filter
+#: is given after a step.  'theta_f3': theta, only where F3 runs (after an
+#: exploration); 'theta_all': theta after every action; 'hinge': the hinge
+#: position and r after every action.
+ORACLES = ('none', 'theta_f3', 'theta_all', 'hinge')
 FAILURE_REASONS = ('forbidden_zone', 'max_steps', 'slack', 'filter_diverged')
 STREAMS = ('scenario', 'sim', 'filter', 'planner')
 
@@ -62,6 +67,7 @@ class EpisodeConfig:
         trace_particles: particles kept per step in the trace.
         sim_overrides: extra ``SimConfig`` fields (e.g. tip noise).
         filter_overrides: extra ``FilterConfig`` fields.
+        oracle: a diagnostic of :data:`ORACLES` ('none' for the method).
     """
 
     noise_deg: float = 1.0
@@ -75,8 +81,12 @@ class EpisodeConfig:
     trace_particles: int = 60
     sim_overrides: Dict[str, Any] = field(default_factory=dict)
     filter_overrides: Dict[str, Any] = field(default_factory=dict)
+    oracle: str = 'none'
 
     def __post_init__(self) -> None:
+        if self.oracle not in ORACLES:
+            raise ValueError(f'EpisodeConfig.oracle must be one of {ORACLES}, '
+                             f'got {self.oracle!r}')
         if not math.isfinite(self.noise_deg) or self.noise_deg < 0.0 or self.noise_deg > 45.0:
             raise ValueError(f'EpisodeConfig.noise_deg must be in [0, 45], got {self.noise_deg!r}')
         if self.num_particles is not None and (
@@ -257,6 +267,7 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
         filter_step(pf, plan.action, plan.updates, plan.run_theta_estimator,
                     StepObservation(np.asarray(obs.tip, dtype=float), float(obs.beta),
                                     bool(getattr(obs, 'taut', True))))
+        _apply_oracle(pf, config.oracle, plan, outcome.truth)
         return Belief(pf.estimate(), pf.particles)
 
     err_h: List[float] = []
@@ -319,6 +330,22 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     if trace is not None:
         result.trace = trace.arrays()
     return result
+
+
+def _apply_oracle(pf, oracle: str, plan, truth) -> None:
+    """Overwrite particle columns with the truth (diagnostic ladder, :data:`ORACLES`)."""
+    if oracle == 'none' or truth is None:
+        return
+    if oracle == 'theta_f3' and not (plan.run_theta_estimator and 'F3' in plan.updates):
+        return
+    X = np.array(pf.particles)
+    if oracle in ('theta_f3', 'theta_all'):
+        X[:, THETA] = truth[THETA]
+    else:
+        X[:, HX] = truth[HX]
+        X[:, HY] = truth[HY]
+        X[:, R] = truth[R]
+    pf.set_particles(X)
 
 
 def _wrap(angle: float) -> float:

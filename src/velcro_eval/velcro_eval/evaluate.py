@@ -6,7 +6,8 @@ Usage::
 
     python -m velcro_eval.evaluate --shapes flat,arc,corner --episodes 200 \\
         --seed 0 --noise-deg 1.0 [--scenario FILE] [--particles N] \\
-        [--workers K] [--plot DIR] [--no-guard] --json OUT.json
+        [--workers K] [--plot DIR] [--no-guard] [--paper-exact] \\
+        [--oracle none|theta_f3|theta_all|hinge] --json OUT.json
 
 For every shape (a generator of :mod:`velcro_sim.generators`, or with
 ``--scenario FILE`` every named scenario of the file) and every episode index,
@@ -15,7 +16,10 @@ with the same sensor-noise stream (:func:`velcro_eval.episode.episode_seeds`).
 The table reports, per shape and method, E (mean and std over successful
 episodes, paper units), eta (success rate), the ratio of E to Full-Obs, the
 RMSE of the hinge (cm) and theta (deg) against the truth, steps and failure
-reasons; the JSON holds the same numbers.
+reasons; the JSON holds the same numbers.  ``--paper-exact`` switches every
+addition beyond the paper off (planner and filter); ``--oracle`` is a
+diagnostic only (marked ``diagnostic_only`` in the JSON) that hands the
+filter part of the truth (:data:`velcro_eval.episode.ORACLES`).
 """
 
 from __future__ import annotations
@@ -35,7 +39,7 @@ from velcro_controller.planner import load_planner_yaml, PlannerConfig
 from velcro_estimator.strap_model import CostWeights
 
 from velcro_eval.episode import (
-    EpisodeConfig, FAILURE_REASONS, make_rngs, METHODS, run_episode)
+    EpisodeConfig, FAILURE_REASONS, make_rngs, METHODS, ORACLES, run_episode)
 
 PAPER_SHAPES = ('flat', 'arc', 'corner')
 DEFAULT_PLANNER_YAML = os.path.join('config', 'planner.yaml')
@@ -345,6 +349,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--plot-episodes', default='0', metavar='I,J',
                    help='episode indices to plot per shape (default 0)')
     p.add_argument('--no-guard', action='store_true', help='switch the look-ahead guard off')
+    p.add_argument('--paper-exact', action='store_true',
+                   help="the paper's Algorithm 1 and filter only: every addition beyond the "
+                        'paper off, in the planner and the filter')
+    p.add_argument('--oracle', choices=ORACLES, default='none',
+                   help='diagnostic only: give the filter part of the truth (theta where F3 '
+                        'runs, theta after every action, or the hinge); default none')
     p.add_argument('--methods', default=','.join(METHODS),
                    help='comma-separated methods (default full_obs,pf_heuristic)')
     p.add_argument('--planner-config', metavar='FILE',
@@ -389,9 +399,10 @@ def estimator_params_from(path: Optional[str]) -> Dict[str, Any]:
     """
     Return the filter parameters (explicit file, else config/estimator.yaml if any).
 
-    The result is validated by building a ``FilterConfig`` from it.
+    ROS parameter names (``_deg`` keys, dotted groups); validated by building a
+    ``FilterConfig`` from them.
     """
-    import yaml
+    from velcro_estimator import params as params_mod
     from velcro_estimator.particle_filter import FilterConfig
 
     if path is None:
@@ -401,16 +412,21 @@ def estimator_params_from(path: Optional[str]) -> Dict[str, Any]:
     elif not os.path.isfile(path):
         raise UsageError(f'--estimator-config: no such file {path!r}')
     try:
-        with open(path, 'r', encoding='utf-8') as stream:
-            data = yaml.safe_load(stream) or {}
-        params = dict(data['velcro_estimator']['ros__parameters'] or {})
-        FilterConfig.from_mapping(params, source=path)
-    except (KeyError, TypeError):
-        raise UsageError(f'{path}: expected "velcro_estimator: ros__parameters: {{...}}"') \
-            from None
-    except (ValueError, yaml.YAMLError) as err:
+        values = params_mod.read_params_file(path, ['velcro_estimator'])
+        FilterConfig.from_mapping(values, source=path)
+    except Exception as err:  # yaml errors, a missing section, invalid values
         raise UsageError(f'--estimator-config: {err}') from None
-    return params
+    return values
+
+
+def paper_exact_configs(planner: PlannerConfig,
+                        filter_params: Dict[str, Any]) -> Tuple[PlannerConfig, Dict[str, Any]]:
+    """Return the planner and filter parameters with every beyond-paper addition off."""
+    from velcro_estimator import params as params_mod
+    from velcro_estimator.particle_filter import FilterConfig
+
+    fcfg = FilterConfig.from_mapping(filter_params, source='filter parameters').paper_exact()
+    return planner.paper_exact(), params_mod.to_params(fcfg)
 
 
 def resolve(args: argparse.Namespace) -> Dict[str, Any]:
@@ -451,9 +467,12 @@ def resolve(args: argparse.Namespace) -> Dict[str, Any]:
     if args.no_guard:
         planner = replace(planner, guard_enabled=False)
     filter_params = estimator_params_from(args.estimator_config)
+    if getattr(args, 'paper_exact', False):
+        planner, filter_params = paper_exact_configs(planner, filter_params)
     config = EpisodeConfig(noise_deg=args.noise_deg, num_particles=args.particles,
                            planner=planner, weights=CostWeights(args.c1, args.c2),
-                           max_steps=args.max_steps, filter_overrides=filter_params)
+                           max_steps=args.max_steps, filter_overrides=filter_params,
+                           oracle=args.oracle)
     return {'shapes': shapes, 'methods': methods, 'scenarios': file_scenarios,
             'config': config, 'plot_episodes': plot_eps}
 
@@ -466,8 +485,11 @@ def config_dict(args: argparse.Namespace, resolved: Dict[str, Any], workers: int
         'episodes': args.episodes, 'seed': args.seed, 'noise_deg': args.noise_deg,
         'scenario_file': args.scenario, 'particles': args.particles, 'workers': workers,
         'guard': cfg.planner.guard_enabled, 'max_steps': cfg.max_steps,
+        'paper_exact': bool(getattr(args, 'paper_exact', False)),
         'weights': asdict(cfg.weights), 'planner': asdict(cfg.planner),
         'filter_overrides': dict(cfg.filter_overrides),
+        'oracle': cfg.oracle,
+        'diagnostic_only': cfg.oracle != 'none',
     }
 
 

@@ -1,0 +1,152 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Triangulated hinges from rotations and the bounded-curvature theta smoother."""
+
+import math
+
+import numpy as np
+import pytest
+
+from velcro_estimator.filter_step import filter_step, initialize, StepObservation
+from velcro_estimator.hinge_track import HingeTrack, HingeTrackConfig, triangulate_rotation
+from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
+from velcro_estimator.strap_model import (
+    Action, expected_beta, HX, HY, R, rotate_transition, tip_position, wrap_angle)
+
+
+def _tips(hinge, r, phi, dphi):
+    u0 = np.array([math.cos(phi), math.sin(phi)])
+    u1 = np.array([math.cos(phi + dphi), math.sin(phi + dphi)])
+    return hinge + r * u0, hinge + r * u1
+
+
+@pytest.mark.parametrize('dphi', [math.radians(30.0), -math.radians(45.0), math.radians(-90.0)])
+def test_triangulation_is_exact_on_exact_tips(dphi):
+    hinge, r, phi = np.array([0.12, -0.03]), 0.37, 1.1
+    t0, t1 = _tips(hinge, r, phi, dphi)
+    tri = triangulate_rotation(t0, t1, dphi, sigma_tip=0.0005)
+    np.testing.assert_allclose(tri.hinge, hinge, atol=1e-12)
+    assert tri.r == pytest.approx(r, abs=1e-12)
+    # 45 deg with 0.5 mm tips: r to sqrt(2) 0.5 / (2 sin 22.5 deg) = 0.92 mm.
+    if abs(dphi) == pytest.approx(math.radians(45.0)):
+        assert tri.r_std == pytest.approx(0.000924, rel=0.01)
+
+
+def test_triangulation_std_matches_monte_carlo():
+    rng = np.random.default_rng(5)
+    hinge, r, phi, dphi, sigma = np.array([0.0, 0.0]), 0.25, 0.4, -math.pi / 6, 0.0007
+    t0, t1 = _tips(hinge, r, phi, dphi)
+    rs, hs = [], []
+    for _ in range(4000):
+        tri = triangulate_rotation(t0 + sigma * rng.standard_normal(2),
+                                   t1 + sigma * rng.standard_normal(2), dphi, sigma)
+        rs.append(tri.r)
+        hs.append(np.linalg.norm(tri.hinge - hinge))
+    expected = triangulate_rotation(t0, t1, dphi, sigma)
+    # Stated tolerance: 10 % on the standard deviations (4000 samples).
+    assert np.std(rs) == pytest.approx(expected.r_std, rel=0.1)
+    assert math.sqrt(np.mean(np.square(hs))) == pytest.approx(expected.hinge_std, rel=0.1)
+
+
+def test_triangulation_degenerate_and_bad_input():
+    t = np.array([0.1, 0.2])
+    assert triangulate_rotation(t, t, 0.3, 0.001) is None
+    assert triangulate_rotation(t, t + 0.01, 0.0, 0.001) is None
+    with pytest.raises(ValueError):
+        triangulate_rotation([math.nan, 0.0], t, 0.3, 0.001)
+
+
+def _corner_curve(s, radius=0.05, s_bend=0.20, theta0=0.3, turn=-math.pi / 2):
+    """Hinge and theta at arc length s of a line / arc / line (a rounded corner)."""
+    grid = np.linspace(0.0, s, 4001)
+    length = radius * abs(turn)
+    kappa = turn / length
+    theta = np.where(grid < s_bend, theta0,
+                     np.where(grid < s_bend + length, theta0 + kappa * (grid - s_bend),
+                              theta0 + turn))
+    step = grid[1] - grid[0]
+    u = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    xy = np.sum(0.5 * (u[1:] + u[:-1]), axis=0) * step
+    return xy, float(theta[-1])
+
+
+def test_smoother_recovers_a_flat_line():
+    rng = np.random.default_rng(0)
+    track = HingeTrack()
+    theta = 0.7
+    for s in np.arange(0.10, 0.40, 0.03):
+        h = s * np.array([math.cos(theta), math.sin(theta)])
+        track.add(s, h + 0.001 * rng.standard_normal(2), 0.0014)
+    fit = track.fit()
+    # Stated error: 1.5 deg with 1 mm hinge noise and 3 cm spacing.
+    assert abs(wrap_angle(fit.theta - theta)) < math.radians(1.5)
+    assert abs(fit.curvature) < 2.0
+    # The endpoint's sigma is wider (the curvature prior allows a turn within
+    # the last segment) but bounded.
+    assert fit.sigma < math.radians(10.0)
+
+
+def test_smoother_follows_a_corner_within_stated_error():
+    # A 5 cm corner turning 90 deg, hinges every 2 cm with 1 mm noise: the
+    # smoother's theta at the newest hinge has an rms error below 8 deg over
+    # 20 runs and the whole track (the lag through the bend included; measured
+    # 6.1 deg), and below 5 deg rms once the track is straight again for 8 cm
+    # (measured 3.7 deg).
+    rng = np.random.default_rng(1)
+    errors, settled = [], []
+    for _ in range(20):
+        track = HingeTrack()
+        for s in np.arange(0.10, 0.50, 0.02):
+            h, theta = _corner_curve(s)
+            track.add(s, h + 0.001 * rng.standard_normal(2), 0.0014)
+            fit = track.fit()
+            if fit is None:
+                continue
+            err = wrap_angle(fit.theta - theta)
+            errors.append(err)
+            if s > 0.20 + 0.05 * math.pi / 2 + 0.08:
+                settled.append(err)
+    assert math.degrees(math.sqrt(np.mean(np.square(errors)))) < 8.0
+    assert math.degrees(math.sqrt(np.mean(np.square(settled)))) < 5.0
+
+
+def test_track_replaces_close_samples_and_validates():
+    track = HingeTrack(HingeTrackConfig(min_spacing=0.004))
+    track.add(0.10, [0.0, 0.0], 0.002)
+    track.add(0.102, [0.001, 0.0], 0.001)        # closer than 4 mm, more precise: replaces
+    assert len(track) == 1 and track.samples[0][2] == 0.001
+    track.add(0.103, [0.5, 0.0], 0.005)          # less precise: ignored
+    assert track.samples[0][1][0] == 0.001
+    assert track.fit() is None
+    with pytest.raises(ValueError):
+        track.add(0.2, [math.inf, 0.0], 0.001)
+    with pytest.raises(ValueError):
+        HingeTrackConfig(window=1)
+
+
+def test_rotation_update_pins_hinge_and_r():
+    rng = np.random.default_rng(3)
+    truth = np.array([0.05, 0.02, 0.2, 0.2 + math.pi / 2, 0.23])
+    pf = ParticleFilter(FilterConfig(num_particles=2000), rng)
+    initialize(pf, StepObservation(tip_position(truth), expected_beta(truth)))
+    assert np.std(pf.particles[:, R]) > 0.01        # the prior: r within 2 cm
+    dphi = -math.pi / 6
+    after = rotate_transition(truth, dphi)
+    filter_step(pf, Action.rotate(dphi), ('F1', 'F2'), False,
+                StepObservation(tip_position(after), expected_beta(after)))
+    est = pf.estimate()
+    # Exact tips: r and the hinge within 2 mm (the prior was 2 cm wide).
+    assert abs(est.r - truth[R]) < 0.002
+    assert math.hypot(est.mean[HX] - truth[HX], est.mean[HY] - truth[HY]) < 0.002
+    assert len(pf._track) == 1
+
+
+def test_rotation_update_off_leaves_r_to_the_prior():
+    rng = np.random.default_rng(3)
+    truth = np.array([0.05, 0.02, 0.2, 0.2 + math.pi / 2, 0.23])
+    pf = ParticleFilter(FilterConfig(num_particles=2000, rotation_update=False), rng)
+    initialize(pf, StepObservation(tip_position(truth), expected_beta(truth)))
+    dphi = -math.pi / 6
+    after = rotate_transition(truth, dphi)
+    filter_step(pf, Action.rotate(dphi), ('F1', 'F2'), False,
+                StepObservation(tip_position(after), expected_beta(after)))
+    assert abs(pf.estimate().r - truth[R]) > 0.005      # one tip cannot see r

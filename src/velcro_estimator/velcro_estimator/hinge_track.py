@@ -1,0 +1,279 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+Exact hinge positions from rotations, and a bounded-curvature smoother of theta.
+
+Beyond the paper.  A non-peeling action rotates the taut strap about the
+hinge H by the executed angle delta, so the tips t0 (before) and t1 (after)
+both lie at distance r from H: the chord |t1 - t0| = 2 r sin(|delta| / 2)
+gives r, and H lies on the chord's perpendicular bisector at distance
+r cos(delta / 2) from its midpoint, on the side the rotation turns about
+(:func:`triangulate_rotation`).  The tips are measured to a millimetre, so a
+45 deg exploration places H and r to about a millimetre, with no use of beta.
+
+The strap is inextensible, so r is also the arc length s of the hinge along
+the surface.  A track of triangulated hinges (s_k, H_k) therefore samples
+the surface curve H(s) at known arc lengths, and theta(s) is its tangent
+angle.  :class:`HingeTrack` estimates theta at the newest sample (and the
+curvature there) by a fixed-lag least-squares smoother: the unknowns are
+theta_k at the samples of the window; between two samples the surface is
+taken as an arc of constant curvature, so the chord is
+
+    H_k - H_{k-1} = ds_k sinc(dtheta_k / 2) u((theta_{k-1} + theta_k) / 2),
+
+and a prior penalizes changes of the curvature dtheta_k / ds_k between
+neighbouring segments (std ``curvature_change_std`` per segment), the
+curvature itself (std ``curvature_std``: flat unless the chords say
+otherwise) and curvatures beyond ``max_curvature``.  Gauss-Newton gives theta_n and its
+standard deviation from the hinge noise.  On a flat strap the chords are
+collinear and the estimate is the line's direction; through a corner the
+curvature prior lets theta turn as fast as the chords do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from velcro_estimator.params import param
+from velcro_estimator.strap_model import wrap_angle
+
+
+@dataclass(frozen=True)
+class Triangulation:
+    """A hinge from a rotation: H (2,), r, and their standard deviations (m)."""
+
+    hinge: np.ndarray
+    r: float
+    hinge_std: float
+    r_std: float
+
+
+def triangulate_rotation(tip_before, tip_after, dphi: float,
+                         sigma_tip: float) -> Optional[Triangulation]:
+    """
+    Return the hinge and r of a rotation by ``dphi`` from t0 to t1 (None if degenerate).
+
+    r = |t1 - t0| / (2 sin(|dphi| / 2)); H = m + sign(dphi) r cos(dphi / 2) n
+    with m the chord's midpoint and n its unit normal to the left (a
+    counter-clockwise rotation turns about a centre on the left of the chord).
+    The standard deviations follow from tip noise ``sigma_tip`` per axis:
+    the chord's length has std sqrt(2) sigma_tip, so r_std = sqrt(2) sigma_tip
+    / (2 sin(|dphi| / 2)); ``hinge_std`` is the rms distance of H from the
+    truth (midpoint noise, r along the bisector, the bisector's turn).
+    """
+    t0 = np.asarray(tip_before, dtype=float).reshape(2)
+    t1 = np.asarray(tip_after, dtype=float).reshape(2)
+    dphi = float(dphi)
+    if not (np.all(np.isfinite(t0)) and np.all(np.isfinite(t1)) and math.isfinite(dphi)):
+        raise ValueError('triangulate_rotation: tips and dphi must be finite')
+    half = 0.5 * abs(wrap_angle(dphi))
+    chord = t1 - t0
+    c = float(np.hypot(chord[0], chord[1]))
+    if half < 1e-6 or c < 1e-9:
+        return None
+    r = c / (2.0 * math.sin(half))
+    normal = np.array([-chord[1], chord[0]]) / c
+    sign = 1.0 if dphi > 0.0 else -1.0
+    hinge = 0.5 * (t0 + t1) + sign * r * math.cos(half) * normal
+    r_std = math.sqrt(2.0) * sigma_tip / (2.0 * math.sin(half))
+    # The midpoint (sigma / sqrt 2 per axis), r along the bisector (r_std cos),
+    # and the bisector's direction (turned by the chord's normal error).
+    turn = sigma_tip * math.cos(half) / (math.sqrt(2.0) * math.sin(half))
+    hinge_std = math.sqrt(sigma_tip ** 2 + (r_std * math.cos(half)) ** 2 + turn ** 2)
+    return Triangulation(hinge=hinge, r=r, hinge_std=hinge_std, r_std=r_std)
+
+
+@dataclass(frozen=True)
+class HingeTrackConfig:
+    """Tunables of the hinge-track smoother (SI units)."""
+
+    window: int = param(6, 'samples in the fixed-lag window (the newest ones)', low=2, high=50)
+    min_spacing: float = param(0.004, 'a sample closer (in s) to the newest replaces it [m]',
+                               low=0.0, high=0.1)
+    curvature_change_std: float = param(
+        15.0, 'std of the curvature change between neighbouring segments [1/m]', low=1e-3,
+        high=1e3)
+    curvature_std: float = param(10.0, "prior std of a segment's curvature [1/m] (flat unless "
+                                 'the chords say otherwise)', low=1e-3, high=1e3)
+    max_curvature: float = param(40.0, 'largest plausible |surface curvature| [1/m] '
+                                 '(a 2.5 cm radius)', low=1.0, high=1e3)
+    extrapolate: float = param(0.5, 'share of the newest curvature continued beyond the '
+                               'newest sample', low=0.0, high=1.0)
+    iterations: int = param(6, 'Gauss-Newton iterations', low=1, high=50)
+
+    def __post_init__(self) -> None:
+        """Validate the fields against their ranges."""
+        for name in ('window', 'iterations'):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ValueError(f'HingeTrackConfig.{name} must be an int, got {v!r}')
+        checks = {'window': (2, 50), 'min_spacing': (0.0, 0.1),
+                  'curvature_change_std': (1e-3, 1e3), 'curvature_std': (1e-3, 1e3),
+                  'max_curvature': (1.0, 1e3),
+                  'extrapolate': (0.0, 1.0), 'iterations': (1, 50)}
+        for name, (lo, hi) in checks.items():
+            v = getattr(self, name)
+            if isinstance(v, bool) or not math.isfinite(float(v)) or not lo <= v <= hi:
+                raise ValueError(f'HingeTrackConfig.{name} must be in [{lo}, {hi}], got {v!r}')
+
+
+@dataclass(frozen=True)
+class TrackFit:
+    """theta (rad) at arc length ``s`` with its std, and the newest curvature (1/m)."""
+
+    theta: float
+    sigma: float
+    curvature: float
+    s: float
+    samples: int
+
+
+def _sinc(x: np.ndarray) -> np.ndarray:
+    return np.sinc(x / math.pi)
+
+
+def _dsinc(x: np.ndarray) -> np.ndarray:
+    out = np.empty_like(x)
+    small = np.abs(x) < 1e-4
+    xs = x[~small]
+    out[~small] = (xs * np.cos(xs) - np.sin(xs)) / (xs * xs)
+    out[small] = -x[small] / 3.0
+    return out
+
+
+class HingeTrack:
+    """Triangulated hinges (s, H, std) and the fixed-lag theta smoother."""
+
+    def __init__(self, config: Optional[HingeTrackConfig] = None) -> None:
+        """Create an empty track."""
+        self.config = config if config is not None else HingeTrackConfig()
+        self._samples: List[Tuple[float, np.ndarray, float]] = []
+
+    def __len__(self) -> int:
+        """Return the number of samples kept."""
+        return len(self._samples)
+
+    def reset(self) -> None:
+        """Forget every sample."""
+        self._samples.clear()
+
+    @property
+    def samples(self) -> List[Tuple[float, np.ndarray, float]]:
+        """Return the kept samples as (s, hinge (2,), std) tuples, oldest first."""
+        return [(s, h.copy(), sd) for s, h, sd in self._samples]
+
+    def add(self, s: float, hinge, std: float) -> None:
+        """Append a hinge at arc length ``s`` (one within ``min_spacing`` replaces the newest)."""
+        h = np.asarray(hinge, dtype=float).reshape(2)
+        s, std = float(s), float(std)
+        if not (np.all(np.isfinite(h)) and math.isfinite(s) and math.isfinite(std) and std > 0.0):
+            raise ValueError('HingeTrack.add: s, hinge and std must be finite, std > 0')
+        if self._samples and s < self._samples[-1][0] + self.config.min_spacing:
+            s0, h0, sd0 = self._samples[-1]
+            if sd0 < std:
+                return
+            self._samples[-1] = (max(s, s0), h, std)
+            return
+        self._samples.append((s, h, std))
+        del self._samples[:-max(self.config.window, 2)]
+
+    def fit(self, s_now: Optional[float] = None) -> Optional[TrackFit]:
+        """Return theta at ``s_now`` (default: the newest sample), or None with < 2 samples."""
+        cfg = self.config
+        if len(self._samples) < 2:
+            return None
+        s = np.array([x[0] for x in self._samples])
+        H = np.array([x[1] for x in self._samples])
+        sd = np.array([x[2] for x in self._samples])
+        ds = np.diff(s)
+        dH = np.diff(H, axis=0)
+        n = len(s)
+        seg_sd = np.sqrt(sd[:-1] ** 2 + sd[1:] ** 2)
+        # Initial guess: the chord directions (theta at each sample from its segments).
+        ang = np.arctan2(dH[:, 1], dH[:, 0])
+        ang = ang[0] + np.concatenate(([0.0], np.cumsum(wrap_angle(np.diff(ang)))))
+        theta = np.empty(n)
+        theta[0] = ang[0]
+        theta[-1] = ang[-1]
+        if n > 2:
+            theta[1:-1] = 0.5 * (ang[:-1] + ang[1:])
+        cov = None
+        for _ in range(cfg.iterations):
+            res, J = self._residuals(theta, ds, dH, seg_sd)
+            JtJ = J.T @ J + 1e-9 * np.eye(n)
+            try:
+                cov = np.linalg.inv(JtJ)
+            except np.linalg.LinAlgError:
+                return None
+            step = -cov @ (J.T @ res)
+            theta = theta + step
+            if float(np.max(np.abs(step))) < 1e-7:
+                break
+        if cov is None or not np.all(np.isfinite(theta)):
+            return None
+        kappa = (theta[-1] - theta[-2]) / ds[-1] if ds[-1] > 0.0 else 0.0
+        s_now = s[-1] if s_now is None else float(s_now)
+        ahead = max(s_now - s[-1], 0.0)
+        th = theta[-1] + cfg.extrapolate * kappa * ahead
+        var = float(cov[-1, -1]) + (cfg.curvature_change_std * ahead) ** 2 * 0.25
+        return TrackFit(theta=float(wrap_angle(th)), sigma=math.sqrt(max(var, 0.0)),
+                        curvature=float(kappa), s=s_now, samples=n)
+
+    def _residuals(self, theta, ds, dH, seg_sd):
+        cfg = self.config
+        n = len(theta)
+        m = n - 1
+        dth = np.diff(theta)
+        mid = 0.5 * (theta[:-1] + theta[1:])
+        half = 0.5 * dth
+        sc = _sinc(half)
+        dsc = _dsinc(half)
+        c, s_ = np.cos(mid), np.sin(mid)
+        px = ds * sc * c
+        py = ds * sc * s_
+        rows = []
+        jac = []
+        for k in range(m):
+            w = 1.0 / seg_sd[k]
+            # d/dtheta_{k}, d/dtheta_{k+1} of px, py.
+            dpx_a = ds[k] * (-0.5 * dsc[k] * c[k] - 0.5 * sc[k] * s_[k])
+            dpx_b = ds[k] * (0.5 * dsc[k] * c[k] - 0.5 * sc[k] * s_[k])
+            dpy_a = ds[k] * (-0.5 * dsc[k] * s_[k] + 0.5 * sc[k] * c[k])
+            dpy_b = ds[k] * (0.5 * dsc[k] * s_[k] + 0.5 * sc[k] * c[k])
+            for p, d, da, db in ((px[k], dH[k, 0], dpx_a, dpx_b), (py[k], dH[k, 1], dpy_a, dpy_b)):
+                rows.append(w * (p - d))
+                row = np.zeros(n)
+                row[k] = w * da
+                row[k + 1] = w * db
+                jac.append(row)
+        kappa = dth / np.maximum(ds, 1e-6)
+        for k in range(m - 1):
+            # Curvature change between neighbouring segments.
+            w = 1.0 / cfg.curvature_change_std
+            rows.append(w * (kappa[k + 1] - kappa[k]))
+            row = np.zeros(n)
+            row[k + 1] += w * (-1.0 / ds[k + 1] - 1.0 / ds[k])
+            row[k + 2] += w / ds[k + 1]
+            row[k] += w / ds[k]
+            jac.append(row)
+        for k in range(m):
+            w = 1.0 / cfg.curvature_std
+            rows.append(w * kappa[k])
+            row = np.zeros(n)
+            row[k] = -w / ds[k]
+            row[k + 1] = w / ds[k]
+            jac.append(row)
+        for k in range(m):
+            excess = abs(kappa[k]) - cfg.max_curvature
+            if excess > 0.0:
+                w = 1.0 / (0.1 * cfg.max_curvature)
+                sign = 1.0 if kappa[k] > 0.0 else -1.0
+                rows.append(w * excess)
+                row = np.zeros(n)
+                row[k] = -w * sign / ds[k]
+                row[k + 1] = w * sign / ds[k]
+                jac.append(row)
+        return np.array(rows), np.array(jac)
