@@ -18,7 +18,7 @@ velcro_estimator:
     process_h_per_m: 0.05  # hinge offset normal to theta per metre peeled (surface shape) [m/m]
     process_r_per_m: 0.05  # error of the peeled amount per metre peeled [m/m]
     process_phi_per_m: 0.5  # phi noise per metre peeled [rad/m]
-    process_theta_per_m: 6.0  # theta random walk of eq. (7) per metre peeled [rad/m]
+    process_theta_per_m: 15.0  # theta random walk of eq. (7) per metre peeled [rad/m]
     process_phi_per_rad: 0.005  # phi noise per radian of a rotation
     # a peel turns theta by the last fit's curvature times dr (beyond the paper)
     theta_curvature_feedforward: true

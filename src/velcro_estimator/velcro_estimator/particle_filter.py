@@ -125,7 +125,7 @@ class FilterConfig:
     process_r_per_m: float = param(0.05, 'error of the peeled amount per metre peeled [m/m]',
                                    low=0.0)
     process_phi_per_m: float = param(0.5, 'phi noise per metre peeled [rad/m]', low=0.0)
-    process_theta_per_m: float = param(6.0, 'theta random walk of eq. (7) per metre peeled '
+    process_theta_per_m: float = param(15.0, 'theta random walk of eq. (7) per metre peeled '
                                        '[rad/m]', low=0.0)
     process_phi_per_rad: float = param(0.005, 'phi noise per radian of a rotation', low=0.0)
     theta_curvature_feedforward: bool = param(True, "a peel turns theta by the last fit's "

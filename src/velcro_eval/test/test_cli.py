@@ -111,6 +111,7 @@ def test_report_writes_markdown(tmp_path):
     beyond.write_text(SCENARIO)
     out = tmp_path / 'results.md'
     rc = report.main(['--episodes', '1', '--beyond-episodes', '1', '--no-sweep',
+                      '--ablation-episodes', '1', '--oracle-episodes', '1',
                       '--workers', '1', '--beyond-file', str(beyond), '--out', str(out)])
     assert rc == 0
     text = out.read_text()

@@ -5,10 +5,15 @@
 One command runs
 
 1. the paper's protocol: flat, arc and corner x 200 configurations at 1 deg
-   beta noise, both methods, with and without the look-ahead guard;
-2. the noise sweep 0.5, 2, 3 and 5 deg (with and without the guard);
-3. the beyond-paper scenarios of ``config/scenarios/beyond_paper.yaml`` (each
-   repeated with different noise seeds), with and without the guard;
+   beta noise, both methods, with the shipped configuration ("improved"), with
+   every addition beyond the paper off ("paper-exact", ``--paper-exact``) and
+   with the configuration before issue 7 ("guard, before issue 7");
+2. the ablation: the improved method with each kept lever switched off;
+3. the oracle ladder on corners (diagnostic: theta or the hinge from the truth);
+4. the noise sweep (3 and 5 deg; improved and paper-exact);
+5. the beyond-paper scenarios of ``config/scenarios/beyond_paper.yaml`` (each
+   repeated with different noise seeds), improved and paper-exact;
+6. Fig. 5-like plots of one arc and one corner episode;
 
 and writes ``docs/results.md`` with the results next to the paper's Table I
 (E) and Table II (eta).  Every number in the document comes from these runs.
@@ -26,10 +31,31 @@ import sys
 import time
 from typing import Any, Dict, List, Optional, Sequence
 
+from velcro_estimator import params as params_mod
+from velcro_estimator.particle_filter import FilterConfig
 from velcro_eval.episode import EpisodeConfig, METHODS
 from velcro_eval.evaluate import (
-    aggregate, default_workers, estimator_params_from, load_scenario_file, PAPER_SHAPES,
-    planner_config_from, run_evaluation)
+    aggregate, default_workers, estimator_params_from, load_scenario_file, paper_exact_configs,
+    PAPER_SHAPES, planner_config_from, run_evaluation)
+
+#: The levers of issue 7 the ablation switches off one at a time (planner and
+#: filter parameter changes applied to the shipped configuration).
+ABLATION = (
+    ('paper decomposition (F1/F2/F3 columns)', {}, {'decomposition': 'paper'}),
+    ('no rotation-geometry update', {}, {'rotation_update': False}),
+    ("theta from the paper's line/arc fit", {}, {'theta_source': 'fit'}),
+    ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
+     {}),
+    ('no initial triangulation', {'explore_until_theta': False}, {}),
+    ('explorations of -45 deg', {'explore_dphi_deg': -45.0}, {}),
+    ('theta walk 6 rad/m (before issue 7)', {}, {'process_theta_per_m': 6.0}),
+    ('no look-ahead guard', {'guard_enabled': False}, {}),
+    ('no curvature feed-forward', {}, {'theta_curvature_feedforward': False}),
+    ('no tip_phi_inflation', {}, {'tip_phi_inflation': 0.0}),
+    ('no strap jitter', {}, {'tip_jitter_per_m': 0.0, 'tip_jitter_min': 0.0}),
+    ('no online sigma_1', {}, {'sigma_beta_adaptive': False}),
+)
+ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
 
 #: The paper's Table I (E) and Table II (eta, %), flat / arc / corner.
 PAPER_E = {'full_obs': {'flat': 50.0, 'arc': 51.3, 'corner': 50.6},
@@ -39,7 +65,7 @@ PAPER_ETA = {'full_obs': {'flat': 100.0, 'arc': 100.0, 'corner': 100.0},
 #: The issue's targets for the PF heuristic: ratio to Full-Obs and eta (%).
 TARGET_RATIO = {'flat': 1.35, 'arc': 1.66, 'corner': 2.05}
 TARGET_ETA = {'flat': 100.0, 'arc': 100.0, 'corner': 98.5}
-SWEEP_NOISE = (0.5, 2.0, 3.0, 5.0)
+SWEEP_NOISE = (3.0, 5.0)
 BEYOND_FILE = os.path.join('config', 'scenarios', 'beyond_paper.yaml')
 LABEL = {'full_obs': 'Full-Obs', 'pf_heuristic': 'Ours (PF heuristic)'}
 
@@ -51,23 +77,24 @@ def _f(value, spec='.1f') -> str:
 
 
 def run_block(shapes: Sequence[str], episodes: int, seed: int, config: EpisodeConfig,
-              workers: int, scenarios: Optional[dict] = None, label: str = '') -> dict:
+              workers: int, scenarios: Optional[dict] = None, label: str = '',
+              methods: Sequence[str] = METHODS) -> dict:
     """Run one evaluation block; return its aggregated results and wall time."""
     start = time.monotonic()
-    rows = run_evaluation(shapes, episodes, seed, config, METHODS, workers, scenarios,
+    rows = run_evaluation(shapes, episodes, seed, config, methods, workers, scenarios,
                           progress=True, label=label)
     wall = time.monotonic() - start
-    return {'results': aggregate(rows, shapes, METHODS), 'wall_s': wall,
+    return {'results': aggregate(rows, shapes, methods), 'wall_s': wall,
             'episodes': episodes, 'shapes': list(shapes),
             'noise_deg': config.noise_deg, 'guard': config.planner.guard_enabled}
 
 
 def table_paper(block_guard: dict, block_noguard: dict) -> List[str]:
-    """Return Tables I and II side by side with the paper's numbers."""
+    """Return Tables I and II side by side with the paper's numbers (improved, paper-exact)."""
     lines = ['### Table I: total cost E per episode (mean +- std over successful episodes)', '',
              '| shape | Full-Obs (paper) | Full-Obs (ours) | Full-Obs dev. | '
-             'Ours (paper) | Ours, guard | Ours, no guard | ratio paper | ratio guard | '
-             'ratio no guard | ratio target |',
+             'Ours (paper) | Ours, improved | Ours, paper-exact | ratio paper | '
+             'ratio improved | ratio paper-exact | ratio target |',
              '|---|---|---|---|---|---|---|---|---|---|---|']
     for shape in PAPER_SHAPES:
         fo = block_guard['results']['full_obs'][shape]
@@ -85,8 +112,8 @@ def table_paper(block_guard: dict, block_noguard: dict) -> List[str]:
             f'{_f(pg["ratio_to_full_obs"], ".2f")} | {_f(pn["ratio_to_full_obs"], ".2f")} | '
             f'<= {TARGET_RATIO[shape]:.2f} |')
     lines += ['', '### Table II: success rate eta (%)', '',
-              '| shape | Full-Obs (paper) | Full-Obs (ours) | Ours (paper) | Ours, guard | '
-              'Ours, no guard | target | failures (guard) | failures (no guard) |',
+              '| shape | Full-Obs (paper) | Full-Obs (ours) | Ours (paper) | Ours, improved | '
+              'Ours, paper-exact | target | failures (improved) | failures (paper-exact) |',
               '|---|---|---|---|---|---|---|---|---|']
     for shape in PAPER_SHAPES:
         fo = block_guard['results']['full_obs'][shape]
@@ -132,14 +159,14 @@ def table_detail(block: dict, title: str) -> List[str]:
 
 def table_sweep(blocks: Dict[str, Dict[bool, dict]]) -> List[str]:
     """Return the noise-sweep table: eta and E of both methods per noise level."""
-    lines = ['| noise (deg) | shape | Full-Obs E | Ours E (guard) | ratio (guard) | '
-             'eta % (guard) | Ours E (no guard) | ratio (no guard) | eta % (no guard) | '
-             'theta RMSE deg (guard) |',
+    lines = ['| noise (deg) | shape | Full-Obs E | Ours E (improved) | ratio (improved) | '
+             'eta % (improved) | Ours E (paper-exact) | ratio (paper-exact) | '
+             'eta % (paper-exact) | theta RMSE deg (improved) |',
              '|---|---|---|---|---|---|---|---|---|---|']
     for noise in sorted(blocks, key=float):
         for shape in PAPER_SHAPES:
-            g = blocks[noise][True]['results']
-            n = blocks[noise].get(False, blocks[noise][True])['results']
+            g = blocks[noise]['improved']['results']
+            n = blocks[noise].get('paper', blocks[noise]['improved'])['results']
             lines.append(
                 f'| {float(noise):g} | {shape} | {_f(g["full_obs"][shape]["mean_cost"])} | '
                 f'{_f(g["pf_heuristic"][shape]["mean_cost"])} | '
@@ -154,9 +181,10 @@ def table_sweep(blocks: Dict[str, Dict[bool, dict]]) -> List[str]:
 
 def table_beyond(guard: dict, noguard: dict) -> List[str]:
     """Return the table of the beyond-paper scenarios, with and without the guard."""
-    lines = ['| scenario | Full-Obs E | Full-Obs eta % | Ours E (guard) | ratio | eta % (guard) '
-             '| failures (guard) | Ours E (no guard) | eta % (no guard) | failures (no guard) |',
-             '|---|---|---|---|---|---|---|---|---|---|']
+    lines = ['| scenario | Full-Obs E | Full-Obs eta % | Ours E (improved) | ratio | '
+             'eta % (improved) | failures (improved) | theta RMSE deg | Ours E (paper-exact) | '
+             'eta % (paper-exact) | failures (paper-exact) |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
     for shape in guard['shapes']:
         fo = guard['results']['full_obs'][shape]
         g = guard['results']['pf_heuristic'][shape]
@@ -164,16 +192,17 @@ def table_beyond(guard: dict, noguard: dict) -> List[str]:
         lines.append(
             f'| {shape} | {_f(fo["mean_cost"])} | {100 * fo["success_rate"]:.1f} | '
             f'{_f(g["mean_cost"])} | {_f(g["ratio_to_full_obs"], ".2f")} | '
-            f'{100 * g["success_rate"]:.1f} | {_failures(g)} | {_f(n["mean_cost"])} | '
+            f'{100 * g["success_rate"]:.1f} | {_failures(g)} | '
+            f'{_f(g["rmse_theta_deg"], ".1f")} | {_f(n["mean_cost"])} | '
             f'{100 * n["success_rate"]:.1f} | {_failures(n)} |')
     return lines
 
 
 def table_failures(blocks: Dict[str, dict]) -> List[str]:
     """Return where the PF heuristic failed, and how often from a near-zone start."""
-    lines = ['| shape | guard | failures | at the first peels | in between | on the detaching '
-             'peel | failed with phi - theta > 150 deg at the start | episodes starting '
-             'there |',
+    lines = ['| shape | configuration | failures | at the first peels | in between | '
+             'on the detaching peel | failed with phi - theta > 150 deg at the start | '
+             'episodes starting there |',
              '|---|---|---|---|---|---|---|---|']
     for label, block in blocks.items():
         for shape in block['shapes']:
@@ -185,6 +214,39 @@ def table_failures(blocks: Dict[str, dict]) -> List[str]:
                 f'{stages.get("middle", 0)} | {stages.get("detach", 0)} | '
                 f'{e.get("failures_initial_angle_above_150", 0)} | '
                 f'{e.get("episodes_initial_angle_above_150", 0)} |')
+    return lines
+
+
+def table_ablation(main: dict, blocks: Dict[str, dict]) -> List[str]:
+    """Return the ablation: each lever off, per shape (eta, E ratio, theta and hinge RMSE)."""
+    lines = ['| configuration | shape | eta % | E mean | ratio | theta RMSE deg | '
+             'hinge RMSE cm | explorations |', '|---|---|---|---|---|---|---|---|']
+    for label, block in blocks.items():
+        for shape in block['shapes']:
+            e = block['results']['pf_heuristic'][shape]
+            base = main['results']['full_obs'][shape]['mean_cost']
+            ratio = e['mean_cost'] / base if e['mean_cost'] and base else None
+            lines.append(
+                f'| {label} | {shape} | {100 * e["success_rate"]:.1f} | '
+                f'{_f(e["mean_cost"])} | {_f(ratio, ".2f")} | '
+                f'{_f(e["rmse_theta_deg"], ".1f")} | {_f(e["rmse_hinge_cm"], ".2f")} | '
+                f'{_f(e["mean_explorations"], ".1f")} |')
+    return lines
+
+
+def table_oracle(blocks: Dict[str, dict]) -> List[str]:
+    """Return the oracle ladder (diagnostic only) per configuration."""
+    lines = ['| configuration | theta / hinge given to the filter | shape | eta % | E mean | '
+             'theta RMSE deg | hinge RMSE cm |', '|---|---|---|---|---|---|---|']
+    text = {'none': 'estimated', 'theta_f3': 'true theta where F3 runs',
+            'theta_all': 'true theta after every action', 'hinge': 'true hinge and r'}
+    for key, block in blocks.items():
+        label, oracle = key.split('|')
+        for shape in block['shapes']:
+            e = block['results']['pf_heuristic'][shape]
+            lines.append(f'| {label} | {text[oracle]} | {shape} | {100 * e["success_rate"]:.1f}'
+                         f' | {_f(e["mean_cost"])} | {_f(e["rmse_theta_deg"], ".1f")} | '
+                         f'{_f(e["rmse_hinge_cm"], ".2f")} |')
     return lines
 
 
@@ -210,8 +272,8 @@ def verdict(block: dict) -> List[str]:
 
 def build_markdown(doc: dict) -> str:
     """Return the text of docs/results.md from the report document."""
-    main_g = doc['paper'][True]
-    main_n = doc['paper'][False]
+    main_g = doc['paper']['improved']
+    main_n = doc['paper']['paper']
     cfg = doc['config']
     lines = [
         '# Results',
@@ -224,20 +286,27 @@ def build_markdown(doc: dict) -> str:
         "1 deg unless stated; E in the paper's units (c1 = 1 per cm, c2 = 1 per rad, "
         'integrated along the true motion path); ideal execution of actions.',
         'Both methods run on the same configurations and sensor-noise streams. E statistics '
-        'are over successful episodes (a failed episode stops early). "Guard" is the '
-        'beyond-paper part of `velcro_controller.planner` (on by default): the look-ahead '
-        'guard (eq. 3 on the particles, widened by a curvature bound; shortened steps or '
-        'an exploration instead of a risky peel) and its bend compensation (theta offset '
-        'from the peel gain that F2 reports). "No guard" is Algorithm 1 as written.',
+        'are over successful episodes (a failed episode stops early). "Improved" is the '
+        'shipped configuration (`config/planner.yaml`, `config/estimator.yaml`): the '
+        'rotation geometry (tips before and after a rotation pin the hinge and r), the '
+        'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
+        'joint resampling, the exploration schedule (triangulate before the first peel, '
+        'explore every 5 cm or sooner on a bend, -30 deg) and the look-ahead guard. '
+        '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
+        'filter: every addition beyond the paper off in the planner and the filter. '
+        'The seeds tuned on were 11-19; this report uses others.',
         '',
         "## The paper's protocol (200 configurations per shape, 1 deg noise)",
         '',
     ]
     lines += table_paper(main_g, main_n)
-    lines += ['', '### Targets (guard on)', '']
+    lines += ['', '### Targets (improved)', '']
     lines += verdict(main_g)
-    lines += ['', '### Targets (guard off)', '']
+    lines += ['', '### Targets (paper-exact)', '']
     lines += verdict(main_n)
+    if doc.get('today'):
+        lines += ['', '### Before issue 7 (guard on, filter additions of that time)', '']
+        lines += verdict(doc['today'])
     lines += ['', '### Where the PF heuristic fails', '',
               'Stages: the first two peels (the filter still holds its theta prior), the '
               "peel that detaches the strap's end (a run-away peel once phi - theta nears "
@@ -245,26 +314,72 @@ def build_markdown(doc: dict) -> str:
               'with phi - theta above 150 deg (velcro_sim.generators sets the start). '
               'A detaching peel ending in the zone counts as a failure here; the column '
               '"eta % (detach ok)" below counts it as a success instead.', '']
-    lines += table_failures({'on': main_g, 'off': main_n})
-    lines += ['', '### All figures', '']
-    lines += table_detail(main_g, 'Guard on')
-    lines += ['']
-    lines += table_detail(main_n, 'Guard off (Algorithm 1 as written)')
+    blocks = {'improved': main_g, 'paper-exact': main_n}
+    if doc.get('today'):
+        blocks['before issue 7'] = doc['today']
+    lines += table_failures(blocks)
     if doc.get('ablation'):
-        lines += ['']
-        lines += table_detail(doc['ablation'], 'Guard on without its bend compensation '
-                                               '(look-ahead only)')
-    lines += ['', '## Noise sweep (200 configurations per shape)', '']
-    sweep = dict(doc['sweep'])
-    sweep['1.0'] = doc['paper']
-    lines += table_sweep(sweep)
+        lines += ['', f'## Ablation ({doc["ablation_episodes"]} configurations per shape, '
+                  'PF heuristic only; ratio to the Full-Obs E of the main run)', '']
+        abl = {'improved (all levers)': main_g, 'paper-exact': main_n}
+        if doc.get('today'):
+            abl['before issue 7'] = doc['today']
+        abl.update(doc['ablation'])
+        lines += table_ablation(main_g, abl)
+    if doc.get('oracle'):
+        lines += ['', f'## Oracle ladder (diagnostic only; {doc["oracle_episodes"]} corners)',
+                  '']
+        lines += table_oracle(doc['oracle'])
+    lines += ['', '### All figures', '']
+    lines += table_detail(main_g, 'Improved')
+    lines += ['']
+    lines += table_detail(main_n, "Paper-exact (Algorithm 1 and the paper's filter)")
+    if doc.get('sweep'):
+        lines += ['', f'## Noise sweep ({doc["sweep_episodes"]} configurations per shape)', '']
+        lines += table_sweep(doc['sweep'])
     if doc.get('beyond'):
         lines += ['', f'## Beyond-paper scenarios (`{doc["beyond_file"]}`, '
-                  f'{doc["beyond"][True]["episodes"]} noise seeds each, 1 deg noise)', '']
-        lines += table_beyond(doc['beyond'][True], doc['beyond'][False])
+                  f'{doc["beyond"]["improved"]["episodes"]} noise seeds each, 1 deg noise)', '']
+        lines += table_beyond(doc['beyond']['improved'], doc['beyond']['paper'])
+    if doc.get('plots'):
+        lines += ['', '## Fig. 5-like episodes (improved)', '']
+        for path in doc['plots']:
+            lines.append(f'![{os.path.basename(path)}]({path})')
     lines += ['', '## Configuration', '', '```json',
-              json.dumps(cfg, indent=2, sort_keys=True), '```', '']
+              json.dumps(cfg, indent=2, sort_keys=True, default=str), '```', '']
     return '\n'.join(lines)
+
+
+def today_configs(planner, filter_params: Dict[str, Any]):
+    """Return the configuration before issue 7: the guard and that time's filter additions."""
+    paper_planner, _ = paper_exact_configs(planner, filter_params)
+    old = replace(paper_planner, guard_enabled=True, bend_compensation=True,
+                  explore_on_divergence=True)
+    fcfg = FilterConfig.from_mapping(filter_params)
+    fcfg = replace(fcfg, decomposition='paper', rotation_update=False, theta_source='fit',
+                   process_theta_per_m=6.0, rotation_sigma_tip=0.001)
+    return old, params_mod.to_params(fcfg)
+
+
+def _ratios(block: dict) -> None:
+    """Fill ratio_to_full_obs of a block whose Full-Obs results were copied in."""
+    for shape, entry in block['results']['pf_heuristic'].items():
+        base = block['results']['full_obs'][shape]['mean_cost']
+        entry['ratio_to_full_obs'] = (entry['mean_cost'] / base
+                                      if base and entry['mean_cost'] is not None else None)
+
+
+def planner_from_params(planner, changes: Dict[str, Any]):
+    """Return ``planner`` with parameter-file style changes (``_deg`` keys)."""
+    from velcro_controller.planner import PlannerConfig
+    values = dict(planner.__dict__)
+    for key, value in changes.items():
+        if key.endswith('_deg'):
+            import math
+            values[key[:-4]] = math.radians(float(value))
+        else:
+            values[key] = value
+    return PlannerConfig(**values)
 
 
 def source_digest() -> Dict[str, str]:
@@ -296,6 +411,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument('--out', default=os.path.join('docs', 'results.md'))
     p.add_argument('--json', help='also write the raw report document as JSON')
     p.add_argument('--no-sweep', action='store_true', help='skip the noise sweep')
+    p.add_argument('--sweep-episodes', type=int, default=100,
+                   help='configurations per shape of the noise sweep (default 100)')
+    p.add_argument('--ablation-episodes', type=int, default=60,
+                   help='configurations per shape of each ablation row (0: none; default 60)')
+    p.add_argument('--oracle-episodes', type=int, default=100,
+                   help='corners per oracle rung (0: none; default 100)')
+    p.add_argument('--plots', action='store_true',
+                   help='write Fig. 5-like PNGs of arc and corner episode 0 next to --out')
     p.add_argument('--beyond-file', default=BEYOND_FILE)
     args = p.parse_args(argv)
     if args.episodes < 1 or args.beyond_episodes < 1:
@@ -308,35 +431,69 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     _episode._filter_module()
     digest = source_digest()
     planner = planner_config_from(None)
-    base = EpisodeConfig(planner=planner, filter_overrides=estimator_params_from(None))
+    fparams = estimator_params_from(None)
+    base = EpisodeConfig(planner=planner, filter_overrides=fparams)
+    p_planner, p_filter = paper_exact_configs(planner, fparams)
+    paper = EpisodeConfig(planner=p_planner, filter_overrides=p_filter)
+    t_planner, t_filter = today_configs(planner, fparams)
+    today = EpisodeConfig(planner=t_planner, filter_overrides=t_filter)
     start = time.monotonic()
-
-    def cfg(noise: float, guard: bool) -> EpisodeConfig:
-        return replace(base, noise_deg=noise, planner=replace(planner, guard_enabled=guard))
-
-    doc: Dict[str, Any] = {'paper': {}, 'sweep': {}, 'beyond': {}}
-    for guard in (True, False):
-        doc['paper'][guard] = run_block(PAPER_SHAPES, args.episodes, args.seed,
-                                        cfg(1.0, guard), workers,
-                                        label=f'1 deg guard={guard}')
-    ablation = replace(cfg(1.0, True), planner=replace(planner, guard_enabled=True,
-                                                       bend_compensation=False))
-    doc['ablation'] = run_block(PAPER_SHAPES, args.episodes, args.seed, ablation, workers,
-                                label='1 deg guard without bend compensation')
+    doc: Dict[str, Any] = {'paper': {}, 'sweep': {}, 'beyond': {}, 'ablation': {},
+                           'oracle': {}}
+    doc['paper']['improved'] = run_block(PAPER_SHAPES, args.episodes, args.seed, base,
+                                         workers, label='1 deg improved')
+    doc['paper']['paper'] = run_block(PAPER_SHAPES, args.episodes, args.seed, paper, workers,
+                                      label='1 deg paper-exact', methods=('pf_heuristic',))
+    doc['paper']['paper']['results']['full_obs'] = doc['paper']['improved']['results'][
+        'full_obs']
+    _ratios(doc['paper']['paper'])
+    doc['today'] = run_block(PAPER_SHAPES, args.episodes, args.seed, today, workers,
+                             label='1 deg before issue 7', methods=('pf_heuristic',))
+    doc['today']['results']['full_obs'] = doc['paper']['improved']['results']['full_obs']
+    _ratios(doc['today'])
+    ab = args.ablation_episodes
+    doc['ablation_episodes'] = ab
+    for label, pchange, fchange in (ABLATION if ab > 0 else ()):
+        pl = planner if not pchange else planner_from_params(planner, pchange)
+        fp = dict(fparams)
+        fp.update(fchange)
+        doc['ablation'][label] = run_block(
+            PAPER_SHAPES, ab, args.seed, replace(base, planner=pl, filter_overrides=fp),
+            workers, label=label, methods=('pf_heuristic',))
+    doc['oracle_episodes'] = args.oracle_episodes
+    for name, cfg0 in (('improved', base), ('paper-exact', paper)):
+        for oracle in (ORACLE_LADDER if args.oracle_episodes > 0 else ()):
+            doc['oracle'][f'{name}|{oracle}'] = run_block(
+                ('corner',), args.oracle_episodes, args.seed, replace(cfg0, oracle=oracle),
+                workers, label=f'oracle {oracle} {name}', methods=('pf_heuristic',))
+    doc['sweep_episodes'] = args.sweep_episodes
     if not args.no_sweep:
         for noise in SWEEP_NOISE:
-            doc['sweep'][str(noise)] = {}
-            for guard in (True, False):
-                doc['sweep'][str(noise)][guard] = run_block(
-                    PAPER_SHAPES, args.episodes, args.seed, cfg(noise, guard), workers,
-                    label=f'{noise:g} deg guard={guard}')
+            doc['sweep'][str(noise)] = {
+                'improved': run_block(PAPER_SHAPES, args.sweep_episodes, args.seed,
+                                      replace(base, noise_deg=noise), workers,
+                                      label=f'{noise:g} deg improved')}
+            blk = run_block(PAPER_SHAPES, args.sweep_episodes, args.seed,
+                            replace(paper, noise_deg=noise), workers,
+                            label=f'{noise:g} deg paper-exact', methods=('pf_heuristic',))
+            blk['results']['full_obs'] = doc['sweep'][str(noise)]['improved']['results'][
+                'full_obs']
+            _ratios(blk)
+            doc['sweep'][str(noise)]['paper'] = blk
+        doc['sweep']['1.0'] = doc['paper']
     if os.path.isfile(args.beyond_file):
         scenarios = load_scenario_file(args.beyond_file)
-        for guard in (True, False):
-            doc['beyond'][guard] = run_block(list(scenarios), args.beyond_episodes, args.seed,
-                                             cfg(1.0, guard), workers, scenarios,
-                                             label=f'beyond guard={guard}')
+        for name, cfg0 in (('improved', base), ('paper', paper)):
+            doc['beyond'][name] = run_block(list(scenarios), args.beyond_episodes, args.seed,
+                                            cfg0, workers, scenarios,
+                                            label=f'beyond {name}')
         doc['beyond_file'] = args.beyond_file
+    if args.plots:
+        from velcro_eval.plots import plot_episodes
+        out_dir = os.path.join(os.path.dirname(os.path.abspath(args.out)), 'figures')
+        written = plot_episodes(out_dir, ('arc', 'corner'), [0], args.seed, base, None)
+        doc['plots'] = [os.path.relpath(p, os.path.dirname(os.path.abspath(args.out)))
+                        for p in written]
     doc['total_wall_s'] = time.monotonic() - start
     doc['generated'] = datetime.datetime.now(datetime.timezone.utc).strftime(
         '%Y-%m-%d %H:%M UTC')
@@ -344,7 +501,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                      f'{platform.python_version()}'
     doc['config'] = {'episodes': args.episodes, 'beyond_episodes': args.beyond_episodes,
                      'seed': args.seed, 'workers': workers,
-                     'planner': planner.__dict__, 'filter_overrides': base.filter_overrides,
+                     'planner': planner.__dict__, 'filter_parameters': base.filter_overrides,
                      'source_sha256': digest}
     text = build_markdown(doc)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
