@@ -28,3 +28,4 @@ velcro_planner:
     explore_turn_deg: 3.0            # theta turn the track curvature may add between explorations
     explore_until_theta: true        # explore before the first peel and until theta is measured
     explore_theta_std_deg: 0.0       # explore when the theta std exceeds this (0: off)
+    explore_on_health: true          # Algorithm 1's exploration with probability z

@@ -3,6 +3,7 @@
 
 from dataclasses import dataclass, replace
 import math
+import os
 
 import numpy as np
 import pytest
@@ -335,3 +336,13 @@ def test_explore_until_theta_triangulates_before_the_first_peel():
     # Explore, rotate back (the exploration may have turned towards the
     # surface), peel once, explore again (now two hinges: a theta).
     assert phases == ['explore', 'reorient', 'peel', 'explore']
+
+
+def test_shipped_planner_yaml_equals_the_defaults():
+    from velcro_estimator import params
+    here = os.path.dirname(os.path.abspath(__file__))
+    path = os.path.join(here, '..', '..', '..', 'config', 'planner.yaml')
+    assert params.load(PlannerConfig, path, ['velcro_planner']) == PlannerConfig()
+    assert load_planner_yaml(path) == PlannerConfig()
+    for spec in params.specs(PlannerConfig):
+        assert spec.doc and not spec.doc.startswith('PlannerConfig.'), spec.name

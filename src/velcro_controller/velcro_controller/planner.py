@@ -176,7 +176,8 @@ class PlannerConfig:
             diverged or was re-initialized (beyond Algorithm 1).
     """
 
-    step_length: float = 0.01
+    step_length: float = param(0.01, 'd of the peeling action (Algorithm 1: 1 cm) [m]', low=0.0,
+                               high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg)', deg=True)
     explore_dphi: float = param(-math.pi / 6.0, 'delta phi of the exploratory action '
@@ -184,21 +185,34 @@ class PlannerConfig:
                                 '~2 mm at 60 % of the cost)', deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
                                       'exceeds this', deg=True)
-    full_obs_tolerance: float = 1e-9
-    forbidden_margin_deg: float = 5.0
-    guard_enabled: bool = True
-    guard_margin_deg: float = 10.0
-    guard_risk: float = 0.05
-    guard_min_step: float = 0.001
-    guard_explore_baseline: float = 0.03
-    guard_samples: int = 250
-    bend_compensation: bool = False
-    bend_gain: float = 0.4
-    bend_deadband: float = 0.25
-    bend_max_deg: float = 45.0
-    guard_curvature: float = 10.0
-    guard_max_peel: float = 0.03
-    explore_on_divergence: bool = True
+    full_obs_tolerance: float = param(1e-9, 'reorient threshold of the Full-Obs baseline [rad]',
+                                      low=0.0, high=math.pi / 4.0)
+    forbidden_margin_deg: float = param(5.0, 'forbidden zone: phi - theta < margin or > 180 - '
+                                        'margin (Sec. IV-C) [deg]', low=0.0, high=45.0)
+    guard_enabled: bool = param(True, 'look-ahead guard: eq. (3) on the particles before a peel '
+                                '(beyond the paper)')
+    guard_margin_deg: float = param(10.0, 'extra margin the guard keeps from the zone [deg]',
+                                    low=0.0, high=45.0)
+    guard_risk: float = param(0.05, 'largest particle fraction at risk accepted for a peel',
+                              low=0.0, high=1.0)
+    guard_min_step: float = param(0.001, 'shortest step the guard may shorten a peel to [m]',
+                                  low=0.0)
+    guard_explore_baseline: float = param(0.03, 'explore instead of a risky peel once r grew '
+                                          'this much since exploring [m]', low=0.0, high=1.0)
+    guard_samples: int = param(250, 'particles (every k-th) the guard predicts', low=1)
+    bend_compensation: bool = param(False, 'guard: offset theta by the peel gain F2 reports '
+                                    '(superseded by the rotation geometry; off)')
+    bend_gain: float = param(0.4, 'smoothing weight of a new gain measurement', low=0.0,
+                             high=1.0)
+    bend_deadband: float = param(0.25, 'relative gain error ignored', low=0.0, high=10.0)
+    bend_max_deg: float = param(45.0, 'largest offset one measurement asks for [deg]', low=0.0,
+                                high=90.0)
+    guard_curvature: float = param(10.0, 'assumed max |surface curvature| widening eq. (3) '
+                                   '[1/m]', low=0.0, high=1000.0)
+    guard_max_peel: float = param(0.03, 'a particle predicting a larger peel increment is at '
+                                  'risk [m]', low=0.0, high=1.0)
+    explore_on_divergence: bool = param(True, 'explore when the filter reports divergence '
+                                        '(beyond the paper)')
     explore_spacing: float = param(0.05, 'explore once the estimated r grew this much since the '
                                    'last exploration (0: off; beyond Algorithm 1) [m]',
                                    low=0.0, high=1.0)
@@ -207,6 +221,8 @@ class PlannerConfig:
     explore_turn: float = param(math.radians(3.0), 'theta turn the track curvature may '
                                 'accumulate between explorations', low=0.0, high=math.pi,
                                 deg=True)
+    explore_on_health: bool = param(True, "Algorithm 1's exploration with probability z (off: "
+                                    'only the schedule explores; beyond the paper)')
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
@@ -253,7 +269,8 @@ class PlannerConfig:
         """Return this config as Algorithm 1 exactly (every addition beyond the paper off)."""
         return replace(self, explore_dphi=-math.pi / 4.0, guard_enabled=False,
                        bend_compensation=False, explore_on_divergence=False,
-                       explore_spacing=0.0, explore_until_theta=False, explore_theta_std=0.0)
+                       explore_spacing=0.0, explore_until_theta=False, explore_theta_std=0.0,
+                       explore_on_health=True)
 
     @classmethod
     def from_dict(cls, params: dict) -> 'PlannerConfig':
@@ -450,7 +467,8 @@ class HeuristicPlanner:
             self._phase = REORIENT
             uncertain = (cfg.explore_theta_std > 0.0 and estimate_std(estimate, THETA)
                          > cfg.explore_theta_std)
-            if draw < z or flagged or uncertain or self._spacing_due(estimate, mean):
+            by_health = draw < z and cfg.explore_on_health
+            if by_health or flagged or uncertain or self._spacing_due(estimate, mean):
                 return self._explore(mean)
         if self._phase == REORIENT:
             self._phase = PEEL
