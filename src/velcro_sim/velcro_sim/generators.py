@@ -36,12 +36,15 @@ the last tangent, so the strap's end lies well inside the surface.
 The paper gives these ranges without units ("between 20 and 40"); its strap
 is 60 cm, so they are read as centimetres. ``sample_parameters`` draws a
 shape's parameters from an injected ``numpy.random.Generator`` and ``build``
-turns them into a ``Scenario``; ``generate`` does both.
+turns them into a ``Scenario``; ``generate`` does both. ``episode_scenario``
+is the scenario of one evaluation episode (seed, shape, index), for the ROS
+simulator to run the same configuration as ``velcro_eval``.
 """
 
 from dataclasses import dataclass
 import math
 from typing import Dict, Tuple
+import zlib
 
 import numpy as np
 
@@ -176,3 +179,23 @@ def generate(shape: str, rng: np.random.Generator,
              config: GeneratorConfig = DEFAULT_CONFIG, name: str = '') -> Scenario:
     """Return a random scenario of ``shape`` ('flat', 'arc' or 'corner') drawn from ``rng``."""
     return build(shape, sample_parameters(shape, rng, config), config, name)
+
+
+# The evaluation's per-episode seed streams (velcro_eval.episode.episode_seeds):
+# SeedSequence(seed, spawn_key=(crc32(shape), index)) spawns, in this order,
+# 'scenario', 'sim', 'filter', 'planner'. Only the first draws the scenario.
+EPISODE_STREAMS = 4
+
+
+def episode_rng(shape: str, seed: int, index: int) -> np.random.Generator:
+    """Return the scenario stream of episode ``index`` of ``shape`` under ``seed``."""
+    _check_shape(shape)
+    root = np.random.SeedSequence(entropy=int(seed),
+                                  spawn_key=(zlib.crc32(shape.encode('utf-8')), int(index)))
+    return np.random.default_rng(root.spawn(EPISODE_STREAMS)[0])
+
+
+def episode_scenario(shape: str, seed: int, index: int,
+                     config: GeneratorConfig = DEFAULT_CONFIG) -> Scenario:
+    """Return the scenario the evaluation runs as episode ``index`` of ``shape`` (``seed``)."""
+    return generate(shape, episode_rng(shape, seed, index), config, name=f'{shape}_{index}')

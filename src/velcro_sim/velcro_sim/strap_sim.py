@@ -37,7 +37,7 @@ All randomness comes from the injected ``numpy.random.Generator``; each
 
 from dataclasses import dataclass
 import math
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 from scipy.optimize import brentq
@@ -67,6 +67,25 @@ def _finite(value, name: str) -> float:
     if not math.isfinite(value):
         raise ValueError(f'{name} must be finite, got {value!r}')
     return value
+
+
+def first_root(func: Callable[[float], float], low: float, high: float,
+               step: float) -> float:
+    """
+    Return a root of ``func`` in [low, high], given func(low) > 0 >= func(high).
+
+    The bracket is walked up from ``low`` by ``step``, growing fourfold, until
+    ``func`` is <= 0 (the first sign change on that grid: the hinge nearest to
+    the current one), then refined with ``brentq`` (tolerance ``ROOT_XTOL``).
+    """
+    while low + step < high:
+        candidate = low + step
+        if func(candidate) <= 0.0:
+            high = candidate
+            break
+        low = candidate
+        step *= 4.0
+    return brentq(func, low, high, xtol=ROOT_XTOL, rtol=_ROOT_RTOL)
 
 
 @dataclass(frozen=True)
@@ -345,16 +364,8 @@ class StrapSim:
         _, _, theta = self._surface.pose(low)
         # Near the root g' = -(1 + cos(φ - θ)): a first bracket, widened until it holds.
         slope = max(1.0 + math.cos(self._phi - theta), 1e-3)
-        step = 2.0 * g_low / slope + 1e-9
-        high = self._length
-        while low + step < self._length:
-            candidate = low + step
-            if self._g(candidate, tip) <= 0.0:
-                high = candidate
-                break
-            low = candidate
-            step *= 4.0
-        return brentq(self._g, low, high, args=(tip,), xtol=ROOT_XTOL, rtol=_ROOT_RTOL)
+        return first_root(lambda s: self._g(s, tip), low, self._length,
+                          2.0 * g_low / slope + 1e-9)
 
     def _detach_point(self, ex0: float, ey0: float, ux: float, uy: float,
                       t_low: float, t_high: float):

@@ -1,0 +1,302 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+Elastic ground-truth strap driven continuously by the tip (one call per sim tick).
+
+The surface, scenario, state layout and irreversible hinge are those of
+:mod:`velcro_sim.strap_sim`; the difference is that the peeled part is an
+elastic band of axial stiffness EA and natural length s_h (the arc length
+peeled), so the hinge advances by a force balance instead of geometry:
+
+- tension T = EA * max(0, |E - C(s_h)| - s_h) / s_h; the strap is slack
+  (T = 0) when the tip is closer to the hinge than r = s_h;
+- peel force (Kendall's thin-film law in this plane's convention, psi =
+  phi - theta the angle between the peeled part and the attached direction)
+  F(psi, s) = k * (1 + v(s)) * G*w / (1 + cos psi): G*w at 90 deg, rising
+  without bound as psi -> 180 deg; k is a per-strap strength factor drawn
+  uniformly in 1 +- ``strength_spread``, v(s) a smooth spatial variation of
+  amplitude ``variation_amplitude`` (two sines with random phases);
+- when T(s_h) >= F the strap peels: the new hinge is the first s > s_h with
+  T(s) = F(psi(s), s), i.e. the root of h(s) = |E - C(s)| - s - F s / EA
+  (``brentq`` through ``strap_sim.first_root``). As EA -> inf this is
+  StrapSim's |E - C(s)| = s (eq. 3 on the true curve). If h(L) >= 0 the
+  strap's end comes off: ``finished``, no tension after that.
+
+Per tick it also integrates the true energy cost E of eq. (9) with
+``velcro_estimator.strap_model.path_cost`` on the previous and the new true
+state (s = 0 when the tick peeled, else s = 1), and latches ``forbidden``
+when a tick peels with phi - theta in the planner's forbidden zone
+(``velcro_controller.planner.forbidden_zone``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Optional
+
+import numpy as np
+from velcro_controller.planner import forbidden_zone
+from velcro_estimator.params import param
+from velcro_estimator.strap_model import CostWeights, NON_PEELING, path_cost, PEELING
+from velcro_sim.scenarios import Scenario
+from velcro_sim.strap_sim import _finite, first_root, wrap_angle
+
+# 1 + cos(psi) is floored here so F stays finite at psi = 180 deg (F <= G*w * 1e6).
+_MIN_PEEL_DENOMINATOR = 1e-6
+# Wavelength ratio of the second sine of the spatial variation (irrational: no common period).
+_SECOND_WAVELENGTH = 1.0 / 1.618033988749895
+
+
+def _check(name: str, value: float, low: float, high: float,
+           low_open: bool = False) -> None:
+    if not math.isfinite(value) or value < low or value > high or (low_open and value == low):
+        raise ValueError(f'ElasticStrapConfig.{name} must be in '
+                         f'{"(" if low_open else "["}{low}, {high}], got {value!r}')
+
+
+@dataclass(frozen=True)
+class ElasticStrapConfig:
+    """Strap physics of the ROS simulator (SI units: N, m, rad)."""
+
+    stiffness: float = param(400.0, 'axial stiffness EA of the strap [N]', low=1.0, high=1e15)
+    peel_force: float = param(4.0, 'nominal peel force G*w at phi - theta = 90 deg [N]',
+                              low=0.01, high=1e4)
+    strength_spread: float = param(0.2, 'per-strap strength factor uniform in 1 +- this',
+                                   low=0.0, high=0.9)
+    variation_amplitude: float = param(0.1, 'smooth variation of the strength along s '
+                                       '(relative amplitude)', low=0.0, high=0.9)
+    variation_wavelength: float = param(0.08, 'wavelength of the strength variation [m]',
+                                        low=0.001, high=100.0)
+    initial_slack: float = param(0.003, 'the tip starts this much closer to the hinge than r '
+                                 '[m] (an episode starts slack)', low=0.0, high=0.05)
+    forbidden_margin: float = param(math.radians(5.0), 'forbidden zone: phi - theta below '
+                                    'this or above 180 deg minus this', low=0.0,
+                                    high=math.radians(89.0), deg=True)
+    c1_per_cm: float = param(1.0, 'cost weight c1 of eq. (9), per cm peeled', low=0.0,
+                             high=1e6)
+    c2_per_rad: float = param(1.0, 'cost weight c2 of eq. (9), per rad rotated', low=0.0,
+                              high=1e6)
+
+    def __post_init__(self) -> None:
+        """Validate every field against its range (ValueError naming it)."""
+        from dataclasses import fields
+        for f in fields(self):
+            value = _finite(getattr(self, f.name), f'ElasticStrapConfig.{f.name}')
+            object.__setattr__(self, f.name, value)
+            _check(f.name, value, f.metadata['low'], f.metadata['high'])
+
+    @property
+    def weights(self) -> CostWeights:
+        """Return the cost weights of eq. (9)."""
+        return CostWeights(self.c1_per_cm, self.c2_per_rad)
+
+
+@dataclass(frozen=True)
+class StrapTick:
+    """Outcome of one tick: peeled arc length [m], cost increment, tension and peel force [N]."""
+
+    peeled: float
+    cost: float
+    tension: float
+    peel_force: float
+    taut: bool
+    finished: bool
+
+
+class ElasticStrap:
+    """The elastic strap on a scenario's surface (see the module docstring)."""
+
+    def __init__(self, scenario: Scenario, config: Optional[ElasticStrapConfig],
+                 rng: np.random.Generator) -> None:
+        """Place the strap: hinge at ``initial_peeled``, tip ``initial_slack`` short of taut."""
+        if not isinstance(scenario, Scenario):
+            raise TypeError('scenario must be a velcro_sim.scenarios.Scenario')
+        config = ElasticStrapConfig() if config is None else config
+        if not isinstance(config, ElasticStrapConfig):
+            raise TypeError('config must be an ElasticStrapConfig or None')
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError('rng must be a numpy.random.Generator')
+        self._scenario = scenario
+        self._config = config
+        self._weights = config.weights
+        self._surface = scenario.surface()
+        self._length = scenario.strap_length
+        self._s = scenario.initial_peeled
+        if config.initial_slack >= self._s:
+            raise ValueError(f'initial_slack {config.initial_slack!r} m must be shorter than '
+                             f'the initial peeled length {self._s!r} m')
+        spread = config.strength_spread
+        self._strength = float(rng.uniform(1.0 - spread, 1.0 + spread))
+        self._phases = rng.uniform(0.0, 2.0 * math.pi, 2)
+        self._phi = scenario.initial_phi
+        hx, hy, _ = self._surface.pose(self._s)
+        reach = self._s - config.initial_slack
+        self._tip = (hx + reach * math.cos(self._phi), hy + reach * math.sin(self._phi))
+        self._finished = False
+        self._forbidden = False
+        self._cost = 0.0
+        self._state = self.true_state()
+
+    # --- read-only views -------------------------------------------------------------------
+
+    @property
+    def scenario(self) -> Scenario:
+        """Return the scenario."""
+        return self._scenario
+
+    @property
+    def config(self) -> ElasticStrapConfig:
+        """Return the physics configuration."""
+        return self._config
+
+    @property
+    def surface(self):
+        """Return the true surface."""
+        return self._surface
+
+    @property
+    def strap_length(self) -> float:
+        """Return the strap length L [m]."""
+        return self._length
+
+    @property
+    def strength(self) -> float:
+        """Return this strap's random strength factor k."""
+        return self._strength
+
+    @property
+    def tip(self) -> np.ndarray:
+        """Return the tip position E (2,) [m]."""
+        return np.array(self._tip)
+
+    @property
+    def hinge_s(self) -> float:
+        """Return the hinge's arc length s_h [m] (the natural length r of the peeled part)."""
+        return self._s
+
+    @property
+    def hinge(self) -> np.ndarray:
+        """Return the hinge H = C(s_h) (2,) [m]."""
+        x, y, _ = self._surface.pose(self._s)
+        return np.array([x, y])
+
+    @property
+    def finished(self) -> bool:
+        """Return True once the strap's end came off."""
+        return self._finished
+
+    @property
+    def forbidden(self) -> bool:
+        """Return True once a tick peeled with phi - theta in the forbidden zone."""
+        return self._forbidden
+
+    @property
+    def cost(self) -> float:
+        """Return the true energy cost E of eq. (9) so far (paper units)."""
+        return self._cost
+
+    @property
+    def tension(self) -> float:
+        """Return the tension of the peeled part [N] (0 when slack or finished)."""
+        if self._finished:
+            return 0.0
+        return self._config.stiffness * max(0.0, self._gap(self._s) - self._s) / self._s
+
+    @property
+    def taut(self) -> bool:
+        """Return True when attached and under tension."""
+        return self.tension > 0.0
+
+    @property
+    def slack(self) -> bool:
+        """Return True when attached and the tip is closer to the hinge than r."""
+        return not self._finished and self._gap(self._s) < self._s
+
+    def true_state(self) -> np.ndarray:
+        """Return the true state [h_x, h_y, theta, phi, r] (5,), eq. (1) (phi unwrapped)."""
+        x, y, theta = self._surface.pose(self._s)
+        return np.array([x, y, theta, self._phi, self._s])
+
+    def relative_angle(self) -> float:
+        """Return phi - theta wrapped to (-pi, pi]."""
+        _, _, theta = self._surface.pose(self._s)
+        return wrap_angle(self._phi - theta)
+
+    def strength_at(self, s: float) -> float:
+        """Return k * (1 + v(s)): the strength factor of the strap at arc length s."""
+        cfg = self._config
+        u = 2.0 * math.pi * s / cfg.variation_wavelength
+        wave = 0.5 * (math.sin(u + self._phases[0])
+                      + math.sin(u / _SECOND_WAVELENGTH + self._phases[1]))
+        return self._strength * (1.0 + cfg.variation_amplitude * wave)
+
+    def peel_force(self, psi: float, s: float) -> float:
+        """Return F(psi, s) = k (1 + v(s)) G*w / (1 + cos psi) [N], Kendall's law."""
+        denominator = max(1.0 + math.cos(psi), _MIN_PEEL_DENOMINATOR)
+        return self.strength_at(s) * self._config.peel_force / denominator
+
+    def current_peel_force(self) -> float:
+        """Return the peel force at the current hinge and tip direction [N]."""
+        return self.peel_force(self._psi_at(self._s, self._tip), self._s)
+
+    # --- the tick --------------------------------------------------------------------------
+
+    def step(self, tip) -> StrapTick:
+        """Move the tip to ``tip`` (2,) [m]: solve the hinge, update cost and forbidden flag."""
+        tip = (_finite(tip[0], 'tip x'), _finite(tip[1], 'tip y'))
+        self._tip = tip
+        s_old = self._s
+        if not self._finished:
+            if self._excess(self._s, tip) > 0.0:
+                if self._excess(self._length, tip) >= 0.0:
+                    self._s = self._length
+                    self._finished = True
+                else:
+                    self._s = max(self._s, self._solve_hinge(tip))
+            self._update_phi()
+        peeled = self._s - s_old
+        state = self.true_state()
+        cost = 0.0
+        if not np.array_equal(state, self._state):
+            kind = PEELING if peeled > 0.0 else NON_PEELING
+            cost = path_cost(np.stack([self._state, state]), kind, self._weights)
+        self._cost += cost
+        self._state = state
+        if peeled > 0.0 and forbidden_zone(state[3], state[2],
+                                           math.degrees(self._config.forbidden_margin)):
+            self._forbidden = True
+        return StrapTick(peeled=peeled, cost=cost, tension=self.tension,
+                         peel_force=self.current_peel_force(), taut=self.taut,
+                         finished=self._finished)
+
+    # --- internals -------------------------------------------------------------------------
+
+    def _gap(self, s: float, tip=None) -> float:
+        """Return |E - C(s)| [m]."""
+        tip = self._tip if tip is None else tip
+        x, y, _ = self._surface.pose(s)
+        return math.hypot(tip[0] - x, tip[1] - y)
+
+    def _psi_at(self, s: float, tip) -> float:
+        """Return psi = phi - theta for a hinge at s and the tip (phi: direction C(s) -> E)."""
+        x, y, theta = self._surface.pose(s)
+        return math.atan2(tip[1] - y, tip[0] - x) - theta
+
+    def _excess(self, s: float, tip) -> float:
+        """Return h(s) = |E - C(s)| - s - F(psi(s), s) s / EA: > 0 where the strap peels at s."""
+        stretch = self._gap(s, tip) - s
+        return stretch - self.peel_force(self._psi_at(s, tip), s) * s / self._config.stiffness
+
+    def _solve_hinge(self, tip) -> float:
+        """Return the first root of h above s_h, given h(s_h) > 0 > h(L)."""
+        low = self._s
+        slope = max(1.0 + math.cos(self._psi_at(low, tip)), 1e-3)
+        return first_root(lambda s: self._excess(s, tip), low, self._length,
+                          2.0 * self._excess(low, tip) / slope + 1e-9)
+
+    def _update_phi(self) -> None:
+        """Set phi to the direction hinge -> tip, unwrapped against the previous phi."""
+        x, y, _ = self._surface.pose(self._s)
+        dx, dy = self._tip[0] - x, self._tip[1] - y
+        if math.hypot(dx, dy) > 1e-12:
+            self._phi += wrap_angle(math.atan2(dy, dx) - self._phi)
