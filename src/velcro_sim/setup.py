@@ -24,7 +24,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-
+            'sim_node = velcro_sim.sim_node:main',
         ],
     },
 )

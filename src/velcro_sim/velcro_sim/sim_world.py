@@ -128,7 +128,7 @@ def start_configuration(arm: ArmModel, tip, config: SimNodeConfig) -> np.ndarray
     error = float(np.linalg.norm(arm.tip_plane(q0) - np.asarray(tip, dtype=float)))
     if not math.isfinite(error) or error > START_TOLERANCE:
         raise ValueError(f'start configuration {q0.tolist()} puts the tip {error:.4g} m from '
-                         f'the strap\'s initial tip (tolerance {START_TOLERANCE} m)')
+                         f"the strap's initial tip (tolerance {START_TOLERANCE} m)")
     return q0
 
 
