@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-
+            'planner_node = velcro_controller.planner_node:main',
         ],
     },
 )

@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-
+            'estimator_node = velcro_estimator.estimator_node:main',
         ],
     },
 )

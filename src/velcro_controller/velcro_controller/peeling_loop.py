@@ -148,7 +148,7 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             plan = planner.next_step(truth)
         else:
             plan = planner.next_step(belief.estimate, belief.particles)
-        before = _mean(belief)
+        before = _mean(belief) if belief is not None else truth
         outcome = execute(plan)
         action = plan.action
         result.steps += 1
@@ -172,7 +172,8 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             health = belief.estimate.health_index
             if bool(getattr(belief.estimate, 'diverged', False)):
                 result.divergences += 1
-        step_cost = _step_cost(outcome, before, _mean(belief), int(action.s), config.weights)
+        after = _mean(belief) if belief is not None else truth
+        step_cost = _step_cost(outcome, before, after, int(action.s), config.weights)
         result.cost += step_cost
         record = StepRecord(index=result.steps, plan=plan, outcome=outcome, belief=belief,
                             cost=step_cost, health_index=health)

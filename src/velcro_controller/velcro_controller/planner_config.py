@@ -1,0 +1,45 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Settings of the planner node beyond Algorithm 1's (:class:`PlannerConfig`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+from velcro_estimator.params import param
+
+
+@dataclass(frozen=True)
+class PlannerNodeConfig:
+    """Episode orchestration: timeouts, termination, the start of an episode."""
+
+    primitive_timeout: float = param(60.0, 'longest wait for one primitive to execute [s]',
+                                     low=0.1, high=3600.0)
+    estimate_timeout: float = param(5.0, 'longest wait for the estimate after a primitive [s]',
+                                    low=0.05, high=600.0)
+    cloud_wait: float = param(0.5, 'extra wait for the matching particle cloud (the guard '
+                              'uses it) [s]', low=0.0, high=10.0)
+    max_steps: int = param(600, 'actions before an episode fails with max_steps', low=1,
+                           high=100000)
+    max_slack_steps: int = param(3, 'slack primitives in a row that fail an episode', low=1,
+                                 high=1000)
+    pretension_alpha: float = param(math.pi / 2, 'direction of the pretension pull, the '
+                                    "paper's initial phi0 (plane frame)", deg=True)
+    pretension_travel: float = param(0.05, 'longest pretension pull before giving up [m]',
+                                     low=0.001, high=0.5)
+    seed: int = param(0, "seed of Algorithm 1's rand() (-1: from the OS)", low=-1,
+                      high=2 ** 31 - 1)
+    ground_truth_topic: str = param('', 'StrapState topic for Full-Obs benchmarking only '
+                                    '(empty: full_obs goals are rejected)')
+
+    def __post_init__(self) -> None:
+        for name in ('primitive_timeout', 'estimate_timeout', 'cloud_wait', 'pretension_travel'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'{name} must be a finite number >= 0, got {value!r}')
+        for name in ('max_steps', 'max_slack_steps'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f'{name} must be an int >= 1, got {value!r}')
+        if not math.isfinite(self.pretension_alpha):
+            raise ValueError('pretension_alpha must be finite')

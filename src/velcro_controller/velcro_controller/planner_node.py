@@ -1,0 +1,318 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The planner node: Algorithm 1 on the estimate, one PeelEpisode at a time.
+
+Serves ``/velcro/peel_episode`` (velcro_msgs/PeelEpisode: feedback after every
+action, cancel works).  An episode is
+:func:`velcro_controller.peeling_loop.run_loop` -- the same loop the core
+evaluation runs -- with two ROS callables injected: *execute* sends the action
+to the force loop as a ``/velcro/execute_primitive`` goal (rotations about the
+estimated hinge) and waits for its result; *estimate* publishes a
+``/velcro/filter_step`` request and waits for the ``/velcro/estimate`` (and
+particle cloud) that reflect it.  An episode starts with a PRETENSION
+primitive (tare, then pull along phi0 until taut) and an INITIALIZE request.
+``FullObsPlanner`` plans on the ground truth instead when the goal asks for
+``full_obs`` and ``ground_truth_topic`` is set (benchmarking in simulation).
+"""
+
+from dataclasses import replace
+import threading
+from typing import Optional
+
+import numpy as np
+import rclpy
+from rclpy.action import ActionClient, ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from velcro_controller import conversions
+from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
+from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
+from velcro_controller.planner_config import PlannerNodeConfig
+from velcro_estimator.conversions import estimate_from_msg, particles_from_cloud
+from velcro_estimator.ros_params import declare_config
+from velcro_estimator.strap_model import HX, HY, R
+from velcro_msgs.action import ExecutePrimitive, PeelEpisode
+from velcro_msgs.msg import FilterStep, ParticleCloud, PeelingEstimate, StrapState
+
+LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
+                     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+BEST_EFFORT = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
+RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+METHODS = ('pf_heuristic', 'full_obs')
+
+
+class EpisodeAborted(RuntimeError):
+    """An episode cannot go on (timeout, rejection, cancel); the message is the reason."""
+
+
+class PlannerNode(Node):
+    """Thin adapter: PeelEpisode server, ExecutePrimitive client, FilterStep publisher."""
+
+    def __init__(self) -> None:
+        super().__init__('velcro_planner')
+        self.planner_config = declare_config(self, PlannerConfig, self._planner_changed)
+        self.settings = declare_config(self, PlannerNodeConfig, self._settings_changed)
+        seed = None if self.settings.seed < 0 else self.settings.seed
+        self.rng = np.random.default_rng(seed)
+        group = ReentrantCallbackGroup()
+        self.cond = threading.Condition()
+        self.estimates = {}      # seq -> PeelingEstimate
+        self.clouds = {}         # seq -> ParticleCloud
+        self.truth: Optional[StrapState] = None
+        self.truth_count = 0
+        self.busy = False
+        self.seq = 0
+        self.step_pub = self.create_publisher(FilterStep, '/velcro/filter_step', RELIABLE)
+        self.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED,
+                                 callback_group=group)
+        self.create_subscription(ParticleCloud, '/velcro/particle_cloud', self._on_cloud,
+                                 BEST_EFFORT, callback_group=group)
+        if self.settings.ground_truth_topic:
+            self.create_subscription(StrapState, self.settings.ground_truth_topic,
+                                     self._on_truth, RELIABLE, callback_group=group)
+        self.primitive_client = ActionClient(self, ExecutePrimitive, '/velcro/execute_primitive',
+                                             callback_group=group)
+        self.server = ActionServer(
+            self, PeelEpisode, '/velcro/peel_episode', execute_callback=self._execute,
+            goal_callback=self._accept, cancel_callback=lambda _: CancelResponse.ACCEPT,
+            callback_group=group)
+        self.get_logger().info('ready: serving /velcro/peel_episode')
+
+    # -- parameters ------------------------------------------------------------------------
+    def _planner_changed(self, config: PlannerConfig) -> None:
+        self.planner_config = config
+
+    def _settings_changed(self, config: PlannerNodeConfig) -> None:
+        self.settings = config
+
+    # -- subscriptions ---------------------------------------------------------------------
+    def _on_estimate(self, msg: PeelingEstimate) -> None:
+        with self.cond:
+            self.estimates[msg.primitive_seq] = msg
+            self.estimates = {k: v for k, v in self.estimates.items() if k >= self.seq - 2}
+            self.cond.notify_all()
+
+    def _on_cloud(self, msg: ParticleCloud) -> None:
+        with self.cond:
+            self.clouds[msg.primitive_seq] = msg
+            self.clouds = {k: v for k, v in self.clouds.items() if k >= self.seq - 2}
+            self.cond.notify_all()
+
+    def _on_truth(self, msg: StrapState) -> None:
+        with self.cond:
+            self.truth = msg
+            self.truth_count += 1
+            self.cond.notify_all()
+
+    # -- the action server -----------------------------------------------------------------
+    def _accept(self, goal) -> GoalResponse:
+        method = goal.method or 'pf_heuristic'
+        reason = ''
+        if self.busy:
+            reason = 'an episode is running'
+        elif method not in METHODS:
+            reason = f'unknown method {goal.method!r}; expected one of {METHODS}'
+        elif method == 'full_obs' and not self.settings.ground_truth_topic:
+            reason = 'full_obs needs the ground_truth_topic parameter (simulation only)'
+        elif not (0.0 <= goal.step_length <= 0.1):
+            reason = f'step_length {goal.step_length} m is outside [0, 0.1]'
+        elif goal.lookahead_guard > PeelEpisode.Goal.GUARD_OFF:
+            reason = f'lookahead_guard {goal.lookahead_guard} is not 0, 1 or 2'
+        if reason:
+            self.get_logger().error(f'PeelEpisode goal rejected: {reason}')
+            return GoalResponse.REJECT
+        self.busy = True
+        return GoalResponse.ACCEPT
+
+    def _execute(self, goal_handle) -> PeelEpisode.Result:
+        goal = goal_handle.request
+        result = PeelEpisode.Result()
+        try:
+            self._run(goal_handle, goal, result)
+        except EpisodeAborted as err:
+            result.success, result.failure_reason = False, str(err)
+        finally:
+            self.busy = False
+        if result.failure_reason == 'canceled':
+            goal_handle.canceled()
+        elif result.success:
+            goal_handle.succeed()
+        else:
+            goal_handle.abort()
+        self.get_logger().info(
+            f'episode ended: success={result.success} reason={result.failure_reason!r} '
+            f'E={result.total_cost:.1f} steps={result.steps}')
+        return result
+
+    def _run(self, goal_handle, goal, result) -> None:
+        settings = self.settings
+        method = goal.method or 'pf_heuristic'
+        config = self.planner_config
+        if goal.step_length > 0.0:
+            config = replace(config, step_length=float(goal.step_length),
+                             guard_min_step=min(config.guard_min_step, float(goal.step_length)))
+        if goal.lookahead_guard:
+            config = replace(config,
+                             guard_enabled=goal.lookahead_guard == PeelEpisode.Goal.GUARD_ON)
+        loop = LoopConfig(max_steps=int(goal.max_steps or settings.max_steps),
+                          max_slack_steps=settings.max_slack_steps,
+                          forbidden_margin_deg=config.forbidden_margin_deg)
+        full_obs = method == 'full_obs'
+        state = {'belief': None}
+
+        def cancelled() -> str:
+            return 'canceled' if goal_handle.is_cancel_requested else ''
+
+        pretension = conversions.fill_pretension_goal(
+            ExecutePrimitive.Goal(), settings.pretension_alpha, settings.pretension_travel)
+        outcome = self._primitive(pretension, goal_handle)
+        if outcome.failure:
+            raise EpisodeAborted(outcome.failure)
+        if outcome.slack:
+            raise EpisodeAborted('slack')
+        self._feedback(goal_handle, 0, 'pretension', None, 0.0)
+        if full_obs:
+            planner = FullObsPlanner(config)
+            start = self._fresh_truth()
+            estimate = None
+        else:
+            planner = HeuristicPlanner(config, self.rng)
+            start = self._filter_step(None)
+            state['belief'] = start
+
+            def estimate(plan, outcome: Outcome) -> Belief:
+                belief = self._filter_step(plan)
+                state['belief'] = belief
+                return belief
+
+        def execute(plan) -> Outcome:
+            if full_obs:
+                hinge = conversions.truth_from_strap_state(self.truth)[[HX, HY]]
+            else:
+                hinge = np.asarray(state['belief'].estimate.mean)[[HX, HY]]
+            goal_msg = conversions.fill_execute_goal(ExecutePrimitive.Goal(), plan.action, hinge)
+            outcome = self._primitive(goal_msg, goal_handle)
+            if full_obs and not outcome.failure:
+                truth = conversions.truth_from_strap_state(self._fresh_truth())
+                outcome = Outcome(finished=outcome.finished, slack=outcome.slack, truth=truth,
+                                  info=outcome.info)
+            return outcome
+
+        costs = [0.0]
+
+        def on_step(record) -> None:
+            costs[0] += record.cost
+            self._feedback(goal_handle, record.index, record.plan.phase, record.belief, costs[0])
+
+        out = run_loop(planner, execute, estimate, start, loop, on_step, cancelled)
+        result.success = out.success
+        result.failure_reason = '' if out.success else out.reason
+        result.total_cost = float(out.cost)
+        result.steps = out.steps
+        result.peeling_steps = out.peel_actions
+        result.non_peeling_steps = out.nonpeel_actions
+        final = out.final
+        if final is not None:
+            result.peeled_length = float(np.asarray(final.estimate.mean)[R])
+        elif self.truth is not None:
+            result.peeled_length = float(self.truth.peeled_length)
+
+    def _feedback(self, goal_handle, step: int, phase: str, belief, cost: float) -> None:
+        feedback = PeelEpisode.Feedback()
+        feedback.step, feedback.phase, feedback.cost_so_far = int(step), phase, float(cost)
+        with self.cond:
+            latest = self.estimates.get(self.seq)
+        if latest is not None:
+            feedback.estimate = latest
+            feedback.peeled_length = float(latest.peeled_length)
+        elif self.truth is not None:
+            feedback.peeled_length = float(self.truth.peeled_length)
+        goal_handle.publish_feedback(feedback)
+
+    # -- the injected callables ------------------------------------------------------------
+    def _wait(self, future, timeout: float, what: str):
+        done = threading.Event()
+        future.add_done_callback(lambda _: done.set())
+        waited = 0.0
+        while not done.wait(0.05):
+            waited += 0.05
+            if waited > timeout:
+                raise EpisodeAborted(f'{what}_timeout')
+        return future.result()
+
+    def _primitive(self, goal_msg, goal_handle) -> Outcome:
+        """Send one ExecutePrimitive goal and wait for its result (cancel passes through)."""
+        if not self.primitive_client.wait_for_server(timeout_sec=5.0):
+            raise EpisodeAborted('force_loop_unavailable')
+        handle = self._wait(self.primitive_client.send_goal_async(goal_msg), 5.0, 'primitive')
+        if not handle.accepted:
+            raise EpisodeAborted('primitive_rejected')
+        result_future = handle.get_result_async()
+        done = threading.Event()
+        result_future.add_done_callback(lambda _: done.set())
+        waited, canceled = 0.0, False
+        while not done.wait(0.02):
+            waited += 0.02
+            if goal_handle.is_cancel_requested and not canceled:
+                handle.cancel_goal_async()
+                canceled = True
+            if waited > self.settings.primitive_timeout:
+                handle.cancel_goal_async()
+                raise EpisodeAborted('primitive_timeout')
+        if canceled:
+            raise EpisodeAborted('canceled')
+        return conversions.outcome_from_result(result_future.result().result)
+
+    def _filter_step(self, plan) -> Belief:
+        """Publish a FilterStep (INITIALIZE when ``plan`` is None) and wait for its estimate."""
+        with self.cond:
+            self.seq += 1
+            seq = self.seq
+        mode = FilterStep.INITIALIZE if plan is None else FilterStep.UPDATE
+        msg = conversions.fill_filter_step(FilterStep(), seq, mode, plan)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.step_pub.publish(msg)
+        with self.cond:
+            if not self.cond.wait_for(lambda: seq in self.estimates,
+                                      self.settings.estimate_timeout):
+                raise EpisodeAborted('estimate_timeout')
+            self.cond.wait_for(lambda: seq in self.clouds, self.settings.cloud_wait)
+            estimate = self.estimates[seq]
+            cloud = self.clouds.get(seq)
+        particles = particles_from_cloud(cloud) if cloud is not None else None
+        if cloud is None:
+            self.get_logger().warn(f'no particle cloud for step {seq}: the guard plans on the '
+                                   'estimate alone')
+        return Belief(estimate_from_msg(estimate), particles)
+
+    def _fresh_truth(self) -> StrapState:
+        """Return a ground-truth message received after this call (Full-Obs only)."""
+        with self.cond:
+            count = self.truth_count
+            if not self.cond.wait_for(lambda: self.truth_count > count + 1,
+                                      self.settings.estimate_timeout):
+                raise EpisodeAborted('ground_truth_timeout')
+            return self.truth
+
+
+def main(args=None) -> None:
+    """Run the planner node."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlannerNode()
+        executor = MultiThreadedExecutor(num_threads=4)
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,186 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The estimator node's logic without ROS: sensor samples in, filter steps out.
+
+The particle filter runs once per primitive (paper, Algorithm 1). When the
+planner reports that a primitive has ended (a ``FilterStep`` request), the
+estimator averages the tip (Pinocchio FK of the joint positions) and the
+in-plane force (the wrench rotated out of its frame into the strap plane,
+minus the force loop's tare) over a short quasi-static dwell, then runs
+:func:`velcro_estimator.filter_step.filter_step` -- predict with the executed
+action and the listed updates -- or initializes the filter.  Averaging the
+dwell removes the sensor's white noise; a direction error that persists over
+the primitive is what the filter's sigma_1 (eq. 5) models.
+
+Samples with NaN/Inf, or joint states missing a configured joint, are dropped
+and counted, never used.  A dwell that collects too few samples within
+``dwell_timeout`` fails (:class:`DwellTimeout`): no estimate is invented.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+
+from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
+from velcro_estimator.filter_step import (
+    check_updates, filter_step, initialize, StepObservation)
+from velcro_estimator.params import param
+from velcro_estimator.particle_filter import Estimate, ParticleFilter
+from velcro_estimator.strap_model import Action
+
+INITIALIZE, UPDATE = 0, 1
+
+
+@dataclass(frozen=True)
+class EstimatorNodeConfig:
+    """Settings of the estimator node beyond the filter's and the geometry's."""
+
+    dwell_duration: float = param(0.1, 'quasi-static averaging window after a primitive [s]',
+                                  low=0.0, high=5.0)
+    dwell_min_samples: int = param(10, 'fewest wrench samples a dwell averages', low=1,
+                                   high=100000)
+    dwell_timeout: float = param(2.0, 'a dwell without enough samples by then fails [s]',
+                                 low=0.01, high=60.0)
+    tension_threshold: float = param(0.5, 'tension below which the strap counts as slack '
+                                     '(F1/F2 skipped) [N]', low=0.0, high=100.0)
+    seed: int = param(0, 'seed of the filter random stream (-1: from the OS)', low=-1,
+                      high=2 ** 31 - 1)
+    plane_frame: str = param('strap_plane', 'frame_id of the estimates (the strap plane)')
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.dwell_duration) and 0.0 <= self.dwell_duration <= 5.0):
+            raise ValueError(f'dwell_duration must be in [0, 5] s, got {self.dwell_duration!r}')
+        if isinstance(self.dwell_min_samples, bool) or int(self.dwell_min_samples) < 1:
+            raise ValueError(f'dwell_min_samples must be >= 1, got {self.dwell_min_samples!r}')
+        if not (math.isfinite(self.dwell_timeout) and self.dwell_timeout > self.dwell_duration):
+            raise ValueError('dwell_timeout must be finite and longer than dwell_duration')
+        if not (math.isfinite(self.tension_threshold) and self.tension_threshold >= 0.0):
+            raise ValueError(f'tension_threshold must be >= 0 N, got {self.tension_threshold!r}')
+        if not self.plane_frame:
+            raise ValueError('plane_frame must be non-empty')
+
+
+class DwellTimeout(RuntimeError):
+    """A dwell did not collect enough valid samples in time."""
+
+
+@dataclass
+class Request:
+    """A pending filter step (from the planner's FilterStep)."""
+
+    seq: int
+    mode: int
+    action: Optional[Action]
+    updates: tuple
+    run_theta_estimator: bool
+    start: float
+    forces: list = field(default_factory=list)
+    tips: list = field(default_factory=list)
+
+
+@dataclass(frozen=True, eq=False)
+class Completed:
+    """A finished filter step: its sequence number, estimate, particles and the dwell."""
+
+    seq: int
+    estimate: Estimate
+    particles: np.ndarray
+    observation: StepObservation
+    tension: float
+
+
+class EstimatorCore:
+    """Sensor bookkeeping, dwell averaging and the filter step (see the module docstring)."""
+
+    def __init__(self, arm: ArmModel, pf: ParticleFilter, config: EstimatorNodeConfig) -> None:
+        self.arm = arm
+        self.pf = pf
+        self.config = config
+        self.q: Optional[np.ndarray] = None
+        self.bias: Dict[str, np.ndarray] = {}
+        self.pending: Optional[Request] = None
+        self.dropped = {'wrench': 0, 'joint_state': 0}
+        self.last_seq = 0
+
+    # -- inputs ----------------------------------------------------------------------------
+    def on_joint_state(self, names: Sequence[str], positions: Sequence[float]) -> bool:
+        """Store the configured joints' positions; False (dropped, counted) when invalid."""
+        try:
+            self.q = self.arm.from_joint_state(names, positions)
+        except MissingJoint:
+            self.dropped['joint_state'] += 1
+            return False
+        return True
+
+    def on_bias(self, frame: str, force: Sequence[float]) -> None:
+        """Store the force loop's tare (the bias it subtracts) for wrenches in ``frame``."""
+        force = np.asarray(force, dtype=float)
+        if force.shape == (3,) and np.all(np.isfinite(force)):
+            self.bias[frame] = force
+
+    def on_wrench(self, now: float, frame: str, force: Sequence[float]) -> bool:
+        """Add a wrench sample to the running dwell; False (dropped, counted) when invalid."""
+        force = np.asarray(force, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            self.dropped['wrench'] += 1
+            return False
+        request = self.pending
+        if request is None or now < request.start or self.q is None:
+            return True
+        try:
+            plane_force = self.arm.force_in_plane(
+                self.q, frame, force - self.bias.get(frame, np.zeros(3)))
+        except ValueError:
+            self.dropped['wrench'] += 1
+            return False
+        request.forces.append(plane_force)
+        request.tips.append(self.arm.tip_plane(self.q))
+        return True
+
+    # -- requests --------------------------------------------------------------------------
+    def request(self, now: float, seq: int, mode: int, action: Optional[Action],
+                updates: Sequence[str] = (), run_theta_estimator: bool = False) -> None:
+        """Start the dwell of a filter step (replaces a pending one)."""
+        if mode not in (INITIALIZE, UPDATE):
+            raise ValueError(f'unknown FilterStep mode {mode!r}')
+        if mode == UPDATE and action is None:
+            raise ValueError('an UPDATE needs the executed action')
+        if mode == UPDATE and not self.pf.initialized:
+            raise ValueError('UPDATE before INITIALIZE: the filter is not initialized')
+        self.pending = Request(seq=int(seq), mode=mode, action=action,
+                               updates=check_updates(updates),
+                               run_theta_estimator=bool(run_theta_estimator), start=now)
+
+    def poll(self, now: float) -> Optional[Completed]:
+        """Finish the pending step once its dwell is complete; raise DwellTimeout if late."""
+        request = self.pending
+        if request is None:
+            return None
+        cfg = self.config
+        elapsed = now - request.start
+        if elapsed < cfg.dwell_duration or len(request.forces) < cfg.dwell_min_samples:
+            if elapsed > cfg.dwell_timeout:
+                self.pending = None
+                raise DwellTimeout(
+                    f'filter step {request.seq}: {len(request.forces)} valid wrench samples '
+                    f'in {elapsed:.2f} s (need {cfg.dwell_min_samples}); is the sensor '
+                    'publishing and the joint state complete?')
+            return None
+        self.pending = None
+        force = np.mean(np.asarray(request.forces), axis=0)
+        tip = np.mean(np.asarray(request.tips), axis=0)
+        beta, tension = beta_and_tension(force)
+        obs = StepObservation(tip=tip, beta=beta, taut=tension >= cfg.tension_threshold)
+        if request.mode == INITIALIZE:
+            initialize(self.pf, obs)
+        else:
+            filter_step(self.pf, request.action, request.updates,
+                        request.run_theta_estimator, obs)
+        self.last_seq = request.seq
+        return Completed(seq=request.seq, estimate=self.pf.estimate(),
+                         particles=np.array(self.pf.particles), observation=obs,
+                         tension=tension)
