@@ -54,3 +54,41 @@ def test_interface_package_generates_interfaces():
     on_disk = {str(p.relative_to(root)) for p in root.glob('*/*')
                if p.suffix in ('.msg', '.action')}
     assert declared == on_disk
+
+
+ROS_MODULES = ('rclpy', 'velcro_msgs')
+
+
+def _imports(path: Path) -> set:
+    import ast
+
+    tree = ast.parse(path.read_text(encoding='utf-8'), filename=str(path))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name.split('.')[0] for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module.split('.')[0])
+    return names
+
+
+def test_only_node_modules_import_rclpy_or_velcro_msgs():
+    """The cores stay ROS-free: only ``*_node.py`` modules import rclpy or velcro_msgs."""
+    offenders = []
+    for package_dir in PYTHON_PACKAGES:
+        for path in (package_dir / package_dir.name).rglob('*.py'):
+            if path.name.endswith('_node.py'):
+                continue
+            found = _imports(path) & set(ROS_MODULES)
+            if found:
+                offenders.append(f'{path.relative_to(REPO)} imports {sorted(found)}')
+    assert not offenders, offenders
+
+
+def test_every_node_module_is_an_executable():
+    """Each ``*_node.py`` is a console script of its package (so ``ros2 run`` finds it)."""
+    for package_dir in PYTHON_PACKAGES:
+        setup_py = (package_dir / 'setup.py').read_text(encoding='utf-8')
+        for path in (package_dir / package_dir.name).glob('*_node.py'):
+            module = f'{package_dir.name}.{path.stem}:main'
+            assert f"'{path.stem} = {module}'" in setup_py, f'{path.stem} not in {package_dir}'

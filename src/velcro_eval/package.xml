@@ -7,6 +7,10 @@
   <maintainer email="velcro-peeling@example.com">Velcro peeling maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>velcro_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>velcro_estimator</exec_depend>
   <exec_depend>velcro_controller</exec_depend>
   <exec_depend>velcro_sim</exec_depend>

@@ -26,6 +26,7 @@ setup(
             'evaluate = velcro_eval.evaluate:main',
             'bench = velcro_eval.bench:main',
             'report = velcro_eval.report:main',
+            'demo_node = velcro_eval.demo_node:main',
         ],
     },
 )

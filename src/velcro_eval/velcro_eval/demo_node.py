@@ -1,0 +1,280 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+r"""
+``./velcro demo``: one peeling episode through the ROS node graph.
+
+Usage::
+
+    python -m velcro_eval.demo_node [--shape flat|arc|corner --seed S --index I |
+        --scenario FILE --name NAME] [--method pf_heuristic|full_obs]
+        [--json OUT] [--plot OUT.png] [--timeout S]
+    python -m velcro_eval.demo_node --no-sim --params FILE [--json OUT]
+
+Starts the sim, force loop, estimator and planner as separate processes
+(:mod:`velcro_eval.graph`), sends one ``PeelEpisode`` goal, prints progress
+and the result, and exits 0 on success.  With the sim, success means the
+planner reports success *and* the ground truth agrees (the strap is off and
+phi - theta never entered the forbidden zone); E is the true energy cost the
+sim integrates.  ``--no-sim`` peels against whatever arm publishes the
+driver's topics (``/joint_states`` and the wrench), with FILE a ROS 2
+parameter file (geometry and anything else); it reports what it can without
+ground truth.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+import sys
+import tempfile
+import threading
+import time
+from typing import Any, Dict, List, Optional
+
+from geometry_msgs.msg import WrenchStamped
+import numpy as np
+import rclpy
+from rclpy.action import ActionClient
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import (
+    qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
+from sensor_msgs.msg import JointState
+from velcro_eval.graph import Graph
+from velcro_msgs.action import PeelEpisode
+from velcro_msgs.msg import PeelingEstimate, StrapState
+
+TRUTH_TOPIC = '/velcro/strap_state'
+LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
+                     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+
+
+def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
+    """Parse the command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(prog='velcro demo', description=__doc__.split('\n\n')[1])
+    source = parser.add_argument_group('the simulated strap')
+    source.add_argument('--shape', default='flat', choices=('flat', 'arc', 'corner'))
+    source.add_argument('--seed', type=int, default=0)
+    source.add_argument('--index', type=int, default=0)
+    source.add_argument('--scenario', help='scenario file (velcro_sim format)')
+    source.add_argument('--name', help='scenario name in --scenario')
+    parser.add_argument('--method', default='pf_heuristic', choices=('pf_heuristic', 'full_obs'))
+    parser.add_argument('--no-sim', action='store_true', help='peel with an arm already running')
+    parser.add_argument('--params', help='ROS 2 parameter file for every node (--no-sim: needed)')
+    parser.add_argument('--json', help='write the result as JSON here')
+    parser.add_argument('--plot', help='write the true and estimated hinge tracks (PNG) here')
+    parser.add_argument('--timeout', type=float, default=300.0, help='episode wall-time limit [s]')
+    parser.add_argument('--log-dir', help='node logs (default: a temporary folder)')
+    parser.add_argument('--quiet', action='store_true', help='no per-step progress lines')
+    args = parser.parse_args(argv)
+    if args.no_sim and not args.params:
+        parser.error('--no-sim needs --params FILE (the geometry of your arm and strap)')
+    if args.no_sim and args.method == 'full_obs':
+        parser.error('full_obs needs the simulator (ground truth)')
+    if bool(args.scenario) != bool(args.name):
+        parser.error('--scenario and --name go together')
+    if args.params and not Path(args.params).is_file():
+        parser.error(f'--params {args.params}: no such file')
+    return args
+
+
+class Monitor:
+    """Collects ground truth and estimates while the episode runs (a plain rclpy node)."""
+
+    def __init__(self, node, truth: bool) -> None:
+        self.node = node
+        self.lock = threading.Lock()
+        self.truths: List[StrapState] = []
+        self.estimates: List[PeelingEstimate] = []
+        self.pairs: List[tuple] = []
+        self.sensors = {'joint_states': 0, 'wrench': 0}
+        node.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED)
+        node.create_subscription(JointState, '/joint_states',
+                                 lambda _: self._count('joint_states'), qos_profile_sensor_data)
+        node.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
+                                 lambda _: self._count('wrench'), qos_profile_sensor_data)
+        if truth:
+            node.create_subscription(StrapState, TRUTH_TOPIC, self._on_truth, RELIABLE)
+
+    def _count(self, key: str) -> None:
+        self.sensors[key] += 1
+
+    def _on_truth(self, msg: StrapState) -> None:
+        with self.lock:
+            self.truths.append(msg)
+
+    def _on_estimate(self, msg: PeelingEstimate) -> None:
+        with self.lock:
+            self.estimates.append(msg)
+            if self.truths:
+                self.pairs.append((msg, self.truths[-1]))
+
+    def metrics(self) -> Dict[str, Any]:
+        """Return the hinge/theta RMSE, the largest true tension and the true E."""
+        with self.lock:
+            pairs = list(self.pairs)
+            truths = list(self.truths)
+        out: Dict[str, Any] = {'hinge_rmse_m': None, 'theta_rmse_deg': None,
+                               'max_tension_n': None, 'true_cost': None,
+                               'truth_finished': None, 'truth_forbidden': None}
+        if pairs:
+            dh = [math.hypot(e.hinge_x - t.hinge_x, e.hinge_y - t.hinge_y) for e, t in pairs]
+            dth = [math.remainder(e.theta - t.theta, 2.0 * math.pi) for e, t in pairs]
+            out['hinge_rmse_m'] = float(np.sqrt(np.mean(np.square(dh))))
+            out['theta_rmse_deg'] = math.degrees(float(np.sqrt(np.mean(np.square(dth)))))
+        if truths:
+            out['max_tension_n'] = max(float(t.tension) for t in truths)
+            out['true_cost'] = float(truths[-1].cost)
+            out['truth_finished'] = bool(truths[-1].finished)
+            out['truth_forbidden'] = any(bool(t.forbidden) for t in truths)
+        return out
+
+
+def _sim_params(args) -> Dict[str, Any]:
+    if args.scenario:
+        return {'scenario_file': str(Path(args.scenario).resolve()), 'scenario_name': args.name}
+    return {'shape': args.shape, 'seed': args.seed, 'index': args.index}
+
+
+def run(args) -> Dict[str, Any]:
+    """Run one episode; return the JSON-ready result."""
+    log_dir = Path(args.log_dir or tempfile.mkdtemp(prefix='velcro-demo-'))
+    extra = [Path(args.params)] if args.params else []
+    wall0 = time.monotonic()
+    with Graph(log_dir, extra) as graph:
+        if not args.no_sim:
+            graph.start('sim', _sim_params(args))
+        graph.start('force_loop')
+        graph.start('estimator')
+        planner_params = {'ground_truth_topic': TRUTH_TOPIC} if args.method == 'full_obs' else {}
+        graph.start('planner', planner_params)
+        rclpy.init()
+        node = rclpy.create_node('velcro_demo')
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            monitor = Monitor(node, truth=not args.no_sim)
+            result = _episode(args, node, executor, monitor, graph, wall0)
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown()
+    result['log_dir'] = str(log_dir)
+    return result
+
+
+def _spin_until(executor, done, deadline: float, graph: Graph) -> bool:
+    while not done():
+        if time.monotonic() > deadline:
+            return False
+        graph.check()
+        executor.spin_once(timeout_sec=0.05)
+    return True
+
+
+def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float):
+    client = ActionClient(node, PeelEpisode, '/velcro/peel_episode')
+    deadline = time.monotonic() + 60.0
+    if not _spin_until(executor, lambda: client.server_is_ready(), deadline, graph):
+        raise RuntimeError('the planner did not come up within 60 s (logs: '
+                           f'{graph.log_dir})')
+    if not _spin_until(executor, lambda: min(monitor.sensors.values()) > 10, deadline, graph):
+        raise RuntimeError(f'no /joint_states or wrench arriving: {monitor.sensors} samples')
+    goal = PeelEpisode.Goal(method=args.method)
+    future = client.send_goal_async(goal, feedback_callback=lambda fb: _progress(args, fb))
+    t_start = time.monotonic()
+    if not _spin_until(executor, future.done, time.monotonic() + 30.0, graph):
+        raise RuntimeError('the PeelEpisode goal was not answered')
+    handle = future.result()
+    if not handle.accepted:
+        raise RuntimeError('the planner rejected the PeelEpisode goal (see its log)')
+    result_future = handle.get_result_async()
+    if not _spin_until(executor, result_future.done, t_start + args.timeout, graph):
+        handle.cancel_goal_async()
+        _spin_until(executor, lambda: False, time.monotonic() + 2.0, graph)
+        raise RuntimeError(f'the episode did not end within {args.timeout} s')
+    # Let the last ground-truth samples arrive.
+    _spin_until(executor, lambda: False, time.monotonic() + 0.3, graph)
+    episode = result_future.result().result
+    wall = time.monotonic() - t_start
+    metrics = monitor.metrics()
+    truth_ok = (metrics['truth_finished'] is not False and not metrics['truth_forbidden'])
+    success = bool(episode.success) and (args.no_sim or truth_ok)
+    reason = episode.failure_reason or ('' if success else 'forbidden_zone'
+                                        if metrics['truth_forbidden'] else 'not_finished')
+    out = {
+        'success': success, 'reason': reason or 'success',
+        'cost': metrics['true_cost'] if metrics['true_cost'] is not None
+        else float(episode.total_cost),
+        'steps': int(episode.steps), 'wall_s': wall,
+        'hinge_rmse_m': metrics['hinge_rmse_m'], 'theta_rmse_deg': metrics['theta_rmse_deg'],
+        'max_tension_n': metrics['max_tension_n'],
+        'planner_success': bool(episode.success), 'planner_cost': float(episode.total_cost),
+        'peeling_steps': int(episode.peeling_steps),
+        'non_peeling_steps': int(episode.non_peeling_steps),
+        'method': args.method, 'startup_s': t_start - wall0,
+    }
+    if args.plot:
+        _plot(monitor, args.plot)
+        out['plot'] = args.plot
+    return out
+
+
+def _progress(args, feedback_msg) -> None:
+    if args.quiet:
+        return
+    fb = feedback_msg.feedback
+    print(f'[demo] step {fb.step:3d} {fb.phase:<10s} r = {100 * fb.peeled_length:5.1f} cm  '
+          f'E so far = {fb.cost_so_far:6.1f}', flush=True)
+
+
+def _plot(monitor: Monitor, path: str) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    with monitor.lock:
+        truths = list(monitor.truths)
+        estimates = list(monitor.estimates)
+    fig, ax = plt.subplots(figsize=(6, 5))
+    if truths:
+        ax.plot([t.hinge_x for t in truths], [t.hinge_y for t in truths], 'r-', lw=2,
+                label='true hinge')
+    ax.plot([e.hinge_x for e in estimates], [e.hinge_y for e in estimates], 'b.', ms=4,
+            label='estimated hinge')
+    ax.set_xlabel('x [m] (strap plane)')
+    ax.set_ylabel('y [m]')
+    ax.set_aspect('equal')
+    ax.legend()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches='tight')
+    plt.close(fig)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the demo; return the exit status (0 on success)."""
+    args = parse_args(argv)
+    try:
+        out = run(args)
+    except (RuntimeError, FileNotFoundError) as err:
+        print(f'[demo] error: {err}', file=sys.stderr)
+        return 1
+    print(f"[demo] {'SUCCESS' if out['success'] else 'FAILED'}: reason={out['reason']} "
+          f"E={out['cost']:.1f} steps={out['steps']} wall={out['wall_s']:.1f} s "
+          f"hinge RMSE={_fmt(out['hinge_rmse_m'], 100, 'cm')} "
+          f"theta RMSE={_fmt(out['theta_rmse_deg'], 1, 'deg')} "
+          f"max tension={_fmt(out['max_tension_n'], 1, 'N')}", flush=True)
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(out, indent=2) + '\n', encoding='utf-8')
+    return 0 if out['success'] else 1
+
+
+def _fmt(value, scale: float, unit: str) -> str:
+    return '-' if value is None else f'{scale * value:.2f} {unit}'
+
+
+if __name__ == '__main__':
+    sys.exit(main())
