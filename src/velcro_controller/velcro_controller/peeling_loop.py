@@ -181,7 +181,8 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
         if on_step is not None:
             on_step(record)
         if int(action.s) == 0:
-            judged = truth if truth is not None else _mean(belief)
+            # Without the truth, the estimate after the action (none when the strap came off).
+            judged = truth if truth is not None else None if finished else _mean(belief)
             if judged is not None and forbidden_zone(
                     judged[PHI], judged[THETA], config.forbidden_margin_deg):
                 result.reason = 'forbidden_zone'

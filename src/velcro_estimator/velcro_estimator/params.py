@@ -48,18 +48,17 @@ class ParamSpec:
     deg: bool = False
 
     def to_field(self, value: Any) -> Any:
-        """Convert a parameter value to the field's units (degrees -> radians)."""
+        """Convert a parameter value to the field's units (degrees -> radians, lists -> tuples)."""
         if self.deg:
             if isinstance(value, (list, tuple)):
                 return tuple(math.radians(float(v)) for v in value)
             return math.radians(float(value))
+        if isinstance(value, (list, tuple)):
+            floats = bool(self.default) and all(isinstance(d, float) for d in self.default)
+            return tuple(float(v) for v in value) if floats else tuple(value)
         if isinstance(self.default, float) and isinstance(value, int) \
                 and not isinstance(value, bool):
             return float(value)
-        if isinstance(self.default, tuple) and isinstance(value, list):
-            return tuple(float(v) if isinstance(d, float) else v
-                         for v, d in zip(value, self.default)) if \
-                len(value) == len(self.default) else tuple(value)
         return value
 
 

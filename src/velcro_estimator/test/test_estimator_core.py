@@ -1,0 +1,99 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""The estimator node's core: dwell averaging through real FK, filter steps, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from velcro_estimator.arm_kinematics import ArmModel
+from velcro_estimator.estimator_core import (
+    DwellTimeout, EstimatorCore, EstimatorNodeConfig, INITIALIZE, UPDATE)
+from velcro_estimator.geometry import GeometryConfig
+from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
+from velcro_estimator.strap_model import Action, PHI, R
+
+Q0 = np.array([0.2, -1.3, 1.6, -1.9, -1.57, 0.3])
+PHI_TRUE = math.radians(100.0)
+R_TRUE = 0.1
+BIAS = np.array([0.3, -0.2, 0.4])
+
+
+@pytest.fixture(scope='module')
+def arm():
+    return ArmModel(GeometryConfig(tool_offset=(0.0, 0.0, 0.05)))
+
+
+def tool_force(arm, tension: float, beta: float) -> np.ndarray:
+    """The force (tool frame) of an in-plane pull of ``tension`` along ``beta``, plus bias."""
+    rotation, _ = arm.frame_pose(Q0)
+    base = arm.plane.vector_to_base(tension * np.array([math.cos(beta), math.sin(beta)]))
+    return rotation.T @ base + BIAS
+
+
+def make_core(arm, **kwargs):
+    config = EstimatorNodeConfig(dwell_duration=0.05, dwell_min_samples=5, **kwargs)
+    pf = ParticleFilter(FilterConfig(num_particles=500), np.random.default_rng(1))
+    core = EstimatorCore(arm, pf, config)
+    core.on_bias('tool0', BIAS)
+    assert core.on_joint_state(list(GeometryConfig().joints), list(Q0))
+    return core
+
+
+def feed(core, arm, t0, tension=3.0, samples=40, noise=0.2, seed=0):
+    rng = np.random.default_rng(seed)
+    beta = PHI_TRUE + math.pi
+    for k in range(samples):
+        force = tool_force(arm, tension, beta) + noise * rng.standard_normal(3)
+        core.on_wrench(t0 + 0.002 * k, 'tool0', force)
+    return t0 + 0.002 * samples
+
+
+def test_initialize_from_an_averaged_dwell(arm):
+    core = make_core(arm)
+    core.request(0.0, 1, INITIALIZE, None)
+    assert core.poll(0.01) is None                 # dwell not over yet
+    t = feed(core, arm, 0.0)
+    done = core.poll(t)
+    assert done is not None and done.seq == 1 and done.observation.taut
+    # 40 samples of 0.2 N noise at 3 N: the averaged direction is within 1 deg.
+    assert math.degrees(abs(done.observation.beta - (PHI_TRUE - math.pi))) < 1.0
+    np.testing.assert_allclose(done.observation.tip, arm.tip_plane(Q0), atol=1e-12)
+    assert abs(done.estimate.mean[PHI] - PHI_TRUE) < math.radians(3.0)
+    assert done.estimate.mean[R] == pytest.approx(R_TRUE, abs=0.05)
+
+
+def test_update_runs_the_requested_step_and_slack_skips_f1(arm):
+    core = make_core(arm)
+    core.request(0.0, 1, INITIALIZE, None)
+    core.poll(feed(core, arm, 0.0))
+    core.request(1.0, 2, UPDATE, Action(0.0, 0.0, 1, 0.0), ('F1', 'F2'))
+    done = core.poll(feed(core, arm, 1.0, tension=0.1))   # slack: below 0.5 N
+    assert done.seq == 2 and not done.observation.taut
+
+
+def test_invalid_samples_are_dropped_and_counted(arm):
+    core = make_core(arm)
+    assert not core.on_wrench(0.0, 'tool0', (math.nan, 0.0, 0.0))
+    assert not core.on_wrench(0.0, 'tool0', (math.inf, 0.0, 0.0))
+    names = list(GeometryConfig().joints)
+    assert not core.on_joint_state(names[:-1], list(Q0[:-1]))
+    assert not core.on_joint_state(names, [math.nan] + list(Q0[1:]))
+    assert core.dropped == {'wrench': 2, 'joint_state': 2}
+    np.testing.assert_array_equal(core.q, Q0)      # the last good joint state is kept
+
+
+def test_a_dwell_without_samples_times_out(arm):
+    core = make_core(arm)
+    core.request(0.0, 1, INITIALIZE, None)
+    with pytest.raises(DwellTimeout, match='0 valid wrench samples'):
+        core.poll(3.0)
+    assert core.pending is None
+
+
+def test_update_before_initialize_is_refused(arm):
+    core = make_core(arm)
+    with pytest.raises(ValueError, match='not initialized'):
+        core.request(0.0, 1, UPDATE, Action(0.0, 0.0, 1, 0.1), ('F1',))
+    with pytest.raises(ValueError, match='unknown filter update'):
+        core.request(0.0, 1, INITIALIZE, None, ('F9',))
