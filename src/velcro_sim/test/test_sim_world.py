@@ -32,8 +32,10 @@ def world_for(arm, config=SimNodeConfig()):
     return SimWorld(config, arm.geometry, scenario, arm, dls_ik(arm, tip))
 
 
-def test_yaml_equals_the_dataclass_defaults():
-    path = PACKAGE / 'config' / 'sim.yaml'
+@pytest.mark.parametrize('path', [PACKAGE / 'config' / 'sim.yaml',
+                                  PACKAGE.parents[1] / 'config' / 'sim.yaml'],
+                         ids=['package', 'repository'])
+def test_yaml_equals_the_dataclass_defaults(path):
     assert params.load(SimNodeConfig, str(path), ['velcro_sim']) == SimNodeConfig()
     keys = set(params.read_params_file(str(path), ['velcro_sim']))
     assert keys == set(params.to_params(SimNodeConfig()))
