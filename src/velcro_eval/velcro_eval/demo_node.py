@@ -66,6 +66,9 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
     parser.add_argument('--json', help='write the result as JSON here')
     parser.add_argument('--plot', help='write the true and estimated hinge tracks (PNG) here')
     parser.add_argument('--timeout', type=float, default=300.0, help='episode wall-time limit [s]')
+    parser.add_argument('--truth-topic', default=TRUTH_TOPIC,
+                        help='where the sim publishes its ground truth (tests move it away to '
+                        'prove no peeling node reads it)')
     parser.add_argument('--log-dir', help='node logs (default: a temporary folder)')
     parser.add_argument('--quiet', action='store_true', help='no per-step progress lines')
     args = parser.parse_args(argv)
@@ -83,8 +86,9 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
 class Monitor:
     """Collects ground truth and estimates while the episode runs (a plain rclpy node)."""
 
-    def __init__(self, node, truth: bool) -> None:
+    def __init__(self, node, truth_topic: Optional[str]) -> None:
         self.node = node
+        self.truth_topic = truth_topic
         self.lock = threading.Lock()
         self.truths: List[StrapState] = []
         self.estimates: List[PeelingEstimate] = []
@@ -95,8 +99,8 @@ class Monitor:
                                  lambda _: self._count('joint_states'), qos_profile_sensor_data)
         node.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
                                  lambda _: self._count('wrench'), qos_profile_sensor_data)
-        if truth:
-            node.create_subscription(StrapState, TRUTH_TOPIC, self._on_truth, RELIABLE)
+        if truth_topic:
+            node.create_subscription(StrapState, truth_topic, self._on_truth, RELIABLE)
 
     def _count(self, key: str) -> None:
         self.sensors[key] += 1
@@ -129,7 +133,26 @@ class Monitor:
             out['true_cost'] = float(truths[-1].cost)
             out['truth_finished'] = bool(truths[-1].finished)
             out['truth_forbidden'] = any(bool(t.forbidden) for t in truths)
+        out.update(self._estimate_checks())
         return out
+
+    def _estimate_checks(self) -> Dict[str, Any]:
+        """Summarize the published estimates: count, all finite, peeled-length range."""
+        with self.lock:
+            estimates = list(self.estimates)
+        values = np.array([[e.hinge_x, e.hinge_y, e.theta, e.phi, e.peeled_length]
+                           + list(e.covariance) for e in estimates]).reshape(-1, 30)
+        angles = values[:, 2:4]
+        return {'estimates': len(estimates),
+                'estimates_finite': bool(np.all(np.isfinite(values))),
+                'estimate_angles_wrapped': bool(np.all((angles > -math.pi)
+                                                       & (angles <= math.pi))),
+                'peeled_range_m': [float(values[:, 4].min()), float(values[:, 4].max())]
+                if len(values) else None}
+
+    def readers(self, topic: str) -> List[str]:
+        """Return the names of the nodes subscribed to ``topic``."""
+        return sorted(info.node_name for info in self.node.get_subscriptions_info_by_topic(topic))
 
 
 def _sim_params(args) -> Dict[str, Any]:
@@ -145,17 +168,19 @@ def run(args) -> Dict[str, Any]:
     wall0 = time.monotonic()
     with Graph(log_dir, extra) as graph:
         if not args.no_sim:
-            graph.start('sim', _sim_params(args))
+            remaps = {} if args.truth_topic == TRUTH_TOPIC else {TRUTH_TOPIC: args.truth_topic}
+            graph.start('sim', _sim_params(args), remaps)
         graph.start('force_loop')
         graph.start('estimator')
-        planner_params = {'ground_truth_topic': TRUTH_TOPIC} if args.method == 'full_obs' else {}
+        planner_params = ({'ground_truth_topic': args.truth_topic}
+                          if args.method == 'full_obs' else {})
         graph.start('planner', planner_params)
         rclpy.init()
         node = rclpy.create_node('velcro_demo')
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         try:
-            monitor = Monitor(node, truth=not args.no_sim)
+            monitor = Monitor(node, None if args.no_sim else args.truth_topic)
             result = _episode(args, node, executor, monitor, graph, wall0)
         finally:
             executor.shutdown()
@@ -200,6 +225,7 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
     episode = result_future.result().result
     wall = time.monotonic() - t_start
     metrics = monitor.metrics()
+    metrics['truth_readers'] = monitor.readers(args.truth_topic)
     truth_ok = (metrics['truth_finished'] is not False and not metrics['truth_forbidden'])
     success = bool(episode.success) and (args.no_sim or truth_ok)
     reason = episode.failure_reason or ('' if success else 'forbidden_zone'
@@ -215,6 +241,8 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'peeling_steps': int(episode.peeling_steps),
         'non_peeling_steps': int(episode.non_peeling_steps),
         'method': args.method, 'startup_s': t_start - wall0,
+        **{k: metrics[k] for k in ('estimates', 'estimates_finite', 'estimate_angles_wrapped',
+                                   'peeled_range_m', 'truth_readers')},
     }
     if args.plot:
         _plot(monitor, args.plot)

@@ -1,0 +1,99 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The node graph end to end: four separate processes over real DDS peel a strap.
+
+Each test runs ``velcro_eval.demo_node`` (which starts the nodes with the
+config files and stops them by pid) on a ROS domain of its own, with
+localhost discovery and a bounded timeout.  The sim's ground truth is moved
+to a private topic that only the demo's monitor reads, so the estimator, the
+force loop and the planner provably peel without it.  The sim-swap test
+replaces velcro_sim by ``fake_arm.py``: another strap model, plane pose and
+tool offset, with the geometry parameters changed to match.
+"""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+TIMEOUT = 240.0   # s: one episode with start-up, far above the ~60 s it takes
+
+
+def domain_env(offset: int) -> dict:
+    env = dict(os.environ)
+    base = int(env.get('ROS_DOMAIN_ID', '0') or 0)
+    env['ROS_DOMAIN_ID'] = str((base + 7 + offset) % 90 + 10)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    return env
+
+
+def run_demo(tmp_path: Path, env: dict, *args: str) -> dict:
+    out = tmp_path / 'result.json'
+    command = [sys.executable, '-m', 'velcro_eval.demo_node', '--quiet', '--json', str(out),
+               '--log-dir', str(tmp_path / 'logs'), '--timeout', str(TIMEOUT), *args]
+    process = subprocess.run(command, env=env, capture_output=True, text=True,
+                             timeout=TIMEOUT + 90.0)
+    assert out.exists(), f'no result; stdout:\n{process.stdout}\nstderr:\n{process.stderr}'
+    result = json.loads(out.read_text())
+    result['returncode'] = process.returncode
+    result['output'] = process.stdout + process.stderr
+    return result
+
+
+def check_sane(result: dict, max_tension: float = 30.0) -> None:
+    assert result['estimates'] > 10
+    assert result['estimates_finite'] and result['estimate_angles_wrapped']
+    low, high = result['peeled_range_m']
+    assert 0.005 <= low <= high <= 0.8
+
+
+@pytest.mark.parametrize('shape, seed, index, offset', [
+    ('flat', 0, 0, 0),
+    ('arc', 0, 1, 1),
+])
+def test_graph_peels_a_generated_strap_without_ground_truth(tmp_path, shape, seed, index,
+                                                            offset):
+    truth = f'/test_private/truth_{os.getpid()}_{offset}'
+    result = run_demo(tmp_path, domain_env(offset), '--shape', shape, '--seed', str(seed),
+                      '--index', str(index), '--truth-topic', truth)
+    assert result['success'], result['output'][-3000:]
+    assert result['returncode'] == 0
+    # Only the demo's monitor reads the ground truth.
+    assert result['truth_readers'] == ['velcro_demo']
+    check_sane(result)
+    # The true E of eq. (9): Full-Obs costs about 50 and the core loop about 65-85 on these.
+    assert 40.0 < result['cost'] < 160.0
+    assert result['max_tension_n'] < 30.0
+    assert result['hinge_rmse_m'] < 0.03
+
+
+def test_sim_swap_with_another_arm_publisher(tmp_path):
+    """Estimator, planner and force loop against fake_arm.py, a different plane and tool."""
+    params = tmp_path / 'my_arm.yaml'
+    params.write_text(
+        '/**:\n  ros__parameters:\n'
+        '    plane_origin: [-0.2, 0.25, 0.1]\n'
+        '    plane_rpy: [0.0, 0.0, 0.5]\n'
+        '    tool_offset: [0.0, 0.0, 0.05]\n')
+    env = domain_env(2)
+    arm = subprocess.Popen([sys.executable, str(HERE / 'fake_arm.py'), '--params', str(params)],
+                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           start_new_session=True)
+    try:
+        result = run_demo(tmp_path, env, '--no-sim', '--params', str(params))
+    finally:
+        os.killpg(arm.pid, signal.SIGINT)
+        try:
+            arm_output = arm.communicate(timeout=10)[0]
+        except subprocess.TimeoutExpired:
+            os.killpg(arm.pid, signal.SIGKILL)
+            arm_output = arm.communicate()[0]
+    assert result['success'], result['output'][-3000:] + arm_output[-2000:]
+    assert 'strap off' in arm_output
+    check_sane(result)
+    assert result['cost'] > 0.0
