@@ -1,0 +1,74 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""Damped-least-squares IK on the real UR5 model (Pinocchio)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from velcro_controller.ik import IKSolver, seed_configuration
+from velcro_estimator.arm_kinematics import ArmModel
+from velcro_estimator.geometry import GeometryConfig
+
+
+@pytest.fixture(scope='module')
+def arm():
+    return ArmModel(GeometryConfig())
+
+
+@pytest.fixture(scope='module')
+def solver(arm):
+    return IKSolver(arm)
+
+
+def _base_axis(arm):
+    # Plane point of the base's z axis (the centre of the reachable annulus).
+    return arm.plane.to_plane(np.zeros(3))
+
+
+def test_reaches_random_workspace_targets(arm, solver):
+    rng = np.random.default_rng(7)
+    centre = _base_axis(arm)
+    rotation = solver.tool_rotation_base()
+    for _ in range(20):
+        radius, angle = rng.uniform(0.15, 0.85), rng.uniform(-math.pi, math.pi)
+        xy = centre + radius * np.array([math.cos(angle), math.sin(angle)])
+        q = seed_configuration(arm, xy, solver=solver)
+        # Tolerance 1e-4 m of the solver; checked independently with the FK.
+        assert np.linalg.norm(arm.tip_plane(q) - xy) <= 1e-4
+        tool_rot, _ = arm.frame_pose(q)
+        assert np.linalg.norm(tool_rot - rotation) < 2e-3
+        assert np.all(q >= arm.lower) and np.all(q <= arm.upper)
+
+
+def test_warm_started_tracking_takes_few_iterations(arm, solver):
+    centre = _base_axis(arm)
+    rotation = solver.tool_rotation_base()
+    start = centre + np.array([0.0, 0.5])
+    q = seed_configuration(arm, start, solver=solver)
+    iterations = []
+    for k in range(1, 200):
+        # A 0.1 m/s tip motion at 500 Hz: 0.2 mm per cycle.
+        xy = start + np.array([2e-4 * k, 0.0])
+        result = solver.solve_plane(xy, rotation, q)
+        assert result.success
+        q = result.q
+        iterations.append(result.iterations)
+    assert max(iterations) <= 2
+
+
+def test_unreachable_target_reports_failure(arm, solver):
+    rotation = solver.tool_rotation_base()
+    far = _base_axis(arm) + np.array([2.0, 0.0])
+    result = solver.solve_plane(far, rotation, np.array([0.0, -1.4, 1.6, -1.77, -1.57, 0.0]))
+    assert not result.success
+    assert result.error > 0.5
+    with pytest.raises(ValueError, match='out of reach'):
+        seed_configuration(arm, far, solver=solver)
+
+
+def test_bad_input_is_a_clear_error(arm, solver):
+    with pytest.raises(ValueError, match='finite'):
+        solver.solve([math.nan, 0.0, 0.0], np.eye(3), np.zeros(6))
+    with pytest.raises(ValueError, match='tolerance'):
+        IKSolver(arm, tolerance=0.0)
