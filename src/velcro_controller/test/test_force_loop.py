@@ -1,0 +1,300 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The force loop core against a small elastic strap and a perfect (delayed) arm.
+
+The strap lies on a flat surface along +x from the origin (theta = 0); the
+peeled part of length r hangs from the hinge (r, 0); its tension is
+EA / r * stretch, and it peels (r grows) while the tension exceeds the Kendall
+peel force Gw / (1 + cos psi), psi = phi - theta.  The arm follows the joint
+command exactly, ``delay`` cycles late; the wrench is the strap force in tool0
+plus a constant bias.
+"""
+
+from collections import deque
+import math
+
+import numpy as np
+import pytest
+
+from velcro_controller.force_loop import (
+    ForceLoop, ForceLoopConfig, Goal, JointSample, NON_PEELING, PEELING, PRETENSION,
+    WrenchSample)
+from velcro_controller.ik import seed_configuration
+from velcro_estimator.arm_kinematics import ArmModel
+from velcro_estimator.geometry import GeometryConfig
+
+EA = 400.0
+GW = 4.0
+BIAS = np.array([0.3, -0.2, 1.5])
+
+
+class Strap:
+    """Elastic strap peeled off a flat surface (the test's ground truth)."""
+
+    def __init__(self, r: float = 0.1) -> None:
+        self.r = r
+
+    @property
+    def hinge(self) -> np.ndarray:
+        return np.array([self.r, 0.0])
+
+    def tension_at(self, tip, r) -> float:
+        return EA / r * max(0.0, float(np.hypot(tip[0] - r, tip[1])) - r)
+
+    def peel_force(self, tip, r) -> float:
+        psi = math.atan2(tip[1], tip[0] - r)
+        return GW / (1.0 + math.cos(psi))
+
+    def update(self, tip) -> float:
+        if self.tension_at(tip, self.r) > self.peel_force(tip, self.r):
+            lo, hi = self.r, self.r + 0.2
+            for _ in range(50):
+                mid = 0.5 * (lo + hi)
+                if self.tension_at(tip, mid) > self.peel_force(tip, mid):
+                    lo = mid
+                else:
+                    hi = mid
+            self.r = hi
+        return self.tension_at(tip, self.r)
+
+
+class Rig:
+    """The loop, the strap and a perfect arm with ``delay`` cycles of latency."""
+
+    def __init__(self, slack=0.002, delay=2, config=None, r=0.1):
+        self.arm = ArmModel(GeometryConfig())
+        self.config = config or ForceLoopConfig()
+        self.loop = ForceLoop(self.config, self.arm)
+        self.strap = Strap(r)
+        tip = np.array([r, r - slack])
+        self.q = seed_configuration(self.arm, tip)
+        self.queue = deque([self.q.copy()] * delay)
+        self.t = 0.0
+        self.commands = []
+        self.tensions = []
+
+    def wrench(self):
+        tip = self.arm.tip_plane(self.q)
+        tension = self.strap.update(tip)
+        self.tensions.append(tension)
+        d = self.strap.hinge - tip
+        f_plane = tension * d / max(np.linalg.norm(d), 1e-12)
+        rotation, _ = self.arm.frame_pose(self.q)
+        return rotation.T @ self.arm.plane.vector_to_base(f_plane) + BIAS
+
+    def step(self, wrench=True, joints=True, bad=None):
+        self.t += self.config.dt
+        w = WrenchSample(self.t, 'tool0', self.wrench()) if wrench else None
+        j = JointSample(self.t, self.arm.geometry.joints, self.q) if joints else None
+        if bad == 'wrench':
+            w = WrenchSample(self.t, 'tool0', [math.nan, 0.0, 0.0])
+        out = self.loop.cycle(self.t, w, j)
+        if out.q_command is not None:
+            assert np.all(np.isfinite(out.q_command))
+            self.commands.append(out.q_command.copy())
+            self.queue.append(out.q_command.copy())
+            self.q = self.queue.popleft()
+        return out
+
+    def run(self, goal, tare=True, max_cycles=20000, **kw):
+        # A first sample so the loop has fresh input.
+        self.step()
+        assert self.loop.start(goal, self.t, tare=tare) is None
+        for _ in range(max_cycles):
+            out = self.step(**kw)
+            if out.result is not None:
+                return out.result
+        raise AssertionError('primitive did not finish')
+
+
+def _pretension(rig):
+    result = rig.run(Goal(PRETENSION, alpha=math.pi / 2))
+    assert result.success, result.reason
+    np.testing.assert_allclose(rig.loop.bias_force, BIAS, atol=1e-9)
+    return result
+
+
+def test_pretension_tares_and_pulls_until_taut():
+    rig = Rig(slack=0.003)
+    result = _pretension(rig)
+    assert result.tension >= rig.config.target_tension and result.taut
+    assert rig.strap.r - 0.1 < 1e-4            # no peel
+    assert abs(result.beta - (-math.pi / 2)) < 0.05
+
+
+@pytest.mark.parametrize('delay', [1, 3])
+@pytest.mark.parametrize('offset', [(0.01, 0.0), (0.0, -0.01), (-0.007, 0.007)])
+def test_rotation_about_a_wrong_hinge_stays_taut_without_peeling(delay, offset):
+    rig = Rig(delay=delay)
+    _pretension(rig)
+    r0 = rig.strap.r
+    hinge = rig.strap.hinge + np.asarray(offset)
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-45.0), hinge=tuple(hinge)))
+    assert result.success, result.reason
+    assert result.taut_fraction >= 0.99
+    assert rig.strap.r - r0 <= 0.002
+    assert result.max_tension < 0.8 * GW / 2.0 + 1.0
+    phi = math.atan2(result.tip[1] - rig.strap.hinge[1], result.tip[0] - rig.strap.hinge[0])
+    assert abs(math.degrees(phi) - 45.0) < 6.0   # the 1 cm hinge error turns phi too
+
+
+@pytest.mark.parametrize('stiff_r', [0.05, 0.55])
+def test_regulation_is_stable_over_the_stiffness_range(stiff_r):
+    # k = EA / r from 8000 N/m (r = 5 cm) to 730 N/m (r = 55 cm), 3 cycles delay.
+    rig = Rig(delay=3, r=stiff_r, slack=0.001)
+    _pretension(rig)
+    # 5 mm hinge error.  Measured: 0.969 taut at r = 5 cm (a transient after the
+    # pretension's overshoot to 2 N), 1.0 at r = 55 cm.
+    hinge = rig.strap.hinge + np.array([0.0, 0.005])
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-20.0), hinge=tuple(hinge)))
+    assert result.success and result.taut_fraction >= 0.95
+    tail = np.asarray(rig.tensions[-100:])
+    assert np.all(tail < 2.5) and np.std(tail) < 0.4
+
+
+def test_peel_advances_and_stays_taut():
+    rig = Rig()
+    _pretension(rig)
+    result = rig.run(Goal(PEELING, alpha=math.radians(45.0), distance=0.01))
+    assert result.success and not result.detached
+    assert rig.strap.r > 0.1 + 0.003
+    assert result.taut
+
+
+def test_joint_commands_respect_velocity_and_acceleration_limits():
+    rig = Rig()
+    _pretension(rig)
+    rig.commands.clear()
+    rig.run(Goal(NON_PEELING, delta_phi=math.radians(-60.0), hinge=tuple(rig.strap.hinge)))
+    q = np.asarray(rig.commands)
+    dt = rig.config.dt
+    v = np.diff(q, axis=0) / dt
+    a = np.diff(v, axis=0) / dt
+    assert np.max(np.abs(v)) <= rig.config.joint_velocity_limit + 1e-9
+    assert np.max(np.abs(a)) <= rig.config.joint_acceleration_limit + 1e-6
+
+
+def test_stale_wrench_holds_and_aborts():
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.5, hinge=(0.1, 0.0)), rig.t) is None
+    for _ in range(10):
+        rig.step()
+    held = rig.commands[-1].copy()
+    result = None
+    for k in range(40):
+        out = rig.step(wrench=False)
+        if out.result is not None:
+            result = out.result
+            break
+    assert result is not None and result.reason == 'stale_input' and not result.success
+    assert (k + 1) * rig.config.dt > rig.config.stale_timeout - 2 * rig.config.dt
+    # Holding: no further motion is commanded.
+    before = rig.commands[-1].copy()
+    for _ in range(5):
+        rig.step(wrench=False)
+    np.testing.assert_allclose(rig.commands[-1], before, atol=0.0)
+    assert np.max(np.abs(before - held)) < 0.05
+
+
+def test_missing_joint_state_is_stale():
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.5, hinge=(0.1, 0.0)), rig.t) is None
+    for _ in range(40):
+        out = rig.step(joints=False)
+        if out.result is not None:
+            break
+    assert out.result.reason == 'stale_input'
+
+
+def test_force_limit_relieves_and_aborts():
+    config = ForceLoopConfig(max_tension=2.0)
+    rig = Rig(config=config)
+    _pretension(rig)
+    # A peel at psi = 90 deg needs 4 N, over the 2 N limit.
+    result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.02))
+    assert not result.success and result.reason == 'force_limit'
+    assert result.max_tension > 2.0
+    assert rig.tensions[-1] < 2.0            # relieved towards the hinge
+
+
+def test_goal_max_force_overrides_the_limit():
+    rig = Rig()
+    _pretension(rig)
+    result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.02, max_force=2.5))
+    assert result.reason == 'force_limit'
+
+
+def test_nan_wrench_is_dropped_and_counted():
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.3, hinge=(0.1, 0.0)), rig.t) is None
+    for k in range(2000):
+        out = rig.step(bad='wrench' if k % 5 == 0 else None)
+        if out.result is not None:
+            break
+    assert out.result.success, out.result.reason
+    assert rig.loop.dropped['wrench'] > 10
+    bad = JointSample(rig.t, rig.arm.geometry.joints[:-1], rig.q[:-1])
+    rig.loop.cycle(rig.t, None, bad)
+    assert rig.loop.dropped['joint'] == 1
+
+
+def test_unreachable_primitive_commands_nothing():
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    count = len(rig.commands)
+    held = rig.commands[-1].copy()
+    result = rig.loop.start(Goal(PEELING, alpha=0.0, distance=2.0), rig.t)
+    assert result is not None and result.reason == 'unreachable' and not rig.loop.busy
+    for _ in range(5):
+        rig.step()
+    assert len(rig.commands) == count + 5
+    for q in rig.commands[count:]:
+        np.testing.assert_allclose(q, held, atol=0.0)
+
+
+def test_cancel_holds():
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.5, hinge=(0.1, 0.0)), rig.t) is None
+    for _ in range(50):
+        rig.step()
+    result = rig.loop.cancel()
+    assert result.reason == 'canceled' and not rig.loop.busy
+    held = rig.commands[-1].copy()
+    rig.step()
+    np.testing.assert_allclose(rig.commands[-1], held, atol=0.0)
+
+
+def test_slack_peel_end_detaches():
+    rig = Rig()
+    _pretension(rig)
+    rig.strap.r = 10.0   # the strap came off: nothing pulls any more
+    result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.005))
+    assert result.success and result.detached
+
+
+def test_invalid_config_and_goal():
+    with pytest.raises(ValueError, match='control_rate'):
+        ForceLoopConfig(control_rate=0.0)
+    with pytest.raises(ValueError, match='target_tension'):
+        ForceLoopConfig(target_tension=0.2, tension_threshold=0.3)
+    assert Goal(NON_PEELING, delta_phi=math.nan).validate() is not None
+
+
+def test_yaml_equals_dataclass_defaults():
+    pytest.importorskip('yaml')
+    from pathlib import Path
+
+    from velcro_estimator import params
+    path = Path(__file__).resolve().parents[1] / 'config' / 'force_loop.yaml'
+    assert params.load(ForceLoopConfig, str(path), ['velcro_force_loop']) == ForceLoopConfig()
+    values = params.read_params_file(str(path), ['velcro_force_loop'])
+    assert set(values) == set(params.to_params(ForceLoopConfig()))

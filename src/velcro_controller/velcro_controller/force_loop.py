@@ -1,0 +1,576 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The tautness force loop: executes one motion primitive while keeping the strap taut.
+
+Stepped once per control cycle by ``force_loop_node``
+(:meth:`ForceLoop.cycle`).  The commanded tip is the Ruckig nominal
+(:mod:`velcro_controller.tip_trajectory`) plus a tension-regulation offset
+``o`` along the measured strap direction (away from the hinge).  ``o`` is an
+integral-type correction, rate- and magnitude-limited, with a gain scheduled
+on the strap stiffness ``k = EA / r`` (the loop bandwidth is
+``regulation_bandwidth`` whatever r), so it stays stable from k = 700 to
+8000 N/m with a few cycles of delay:
+
+    do/dt = clip(bandwidth / k * (T_target - T) + ramp, -rate, rate)
+    |o| <= max_offset
+
+plus, in rotations, a second integrator of the same error (zero at
+``regulation_ramp`` x bandwidth) that tracks the ramp of the radius error
+when rotating about a wrong hinge
+
+with T the low-passed, tared in-plane tension (``ArmModel.force_in_plane``,
+``beta_and_tension``).  During a non-peel (rotation about the *estimated*
+hinge) the target keeps the strap taut below the peel force; during a peel
+the correction only pulls out (tension rises to the peel force by itself).
+The tip goes through the warm-started IK (:mod:`velcro_controller.ik`, tool
+orientation held from the pretension's start) and the joint command is
+limited in velocity and acceleration.
+
+States: idle (hold), tare (average wrench samples -> bias), pretension
+(pull along alpha until the tension reaches the target), execute, retension
+(after a peel ending slack: pull out along the last strap direction; no
+tension -> detached), relieve (after a force-limit stop).  Faults: invalid
+samples are dropped and counted; stale input holds and aborts
+('stale_input'); tension over the limit relieves and aborts ('force_limit');
+an unreachable path is refused before moving ('unreachable'); IK failure
+mid-way holds ('ik_failed'); cancel holds ('canceled').
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+from velcro_controller.ik import IKSolver
+from velcro_controller.tip_trajectory import PathLimits, TipTrajectory
+from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
+from velcro_estimator.params import param
+
+PEELING, NON_PEELING, PRETENSION = 0, 1, 2
+IDLE, TARE, PRETENSIONING, EXECUTING, RETENSIONING, RELIEVING = (
+    'idle', 'tare', 'pretension', 'execute', 'retension', 'relieve')
+
+
+@dataclass(frozen=True)
+class ForceLoopConfig:
+    """The force loop's parameters (SI units; config/force_loop.yaml)."""
+
+    control_rate: float = param(500.0, 'control cycles per second [Hz]', low=50.0, high=2000.0)
+    tension_threshold: float = param(0.3, 'tautness threshold of the in-plane tension [N]',
+                                     low=0.01, high=20.0)
+    target_tension: float = param(1.0, 'regulated tension in rotations and pretension '
+                                  '(below the peel force) [N]', low=0.05, high=20.0)
+    max_tension: float = param(30.0, 'abort above this tension (goal max_force = 0) [N]',
+                               low=0.5, high=500.0)
+    lowpass_cutoff: float = param(20.0, 'cutoff of the tension low-pass [Hz]', low=0.5,
+                                  high=500.0)
+    tare_samples: int = param(100, 'wrench samples averaged into the bias', low=1, high=100000)
+    tare_service: str = param('', 'std_srvs/Trigger tare service of the driver (e.g. '
+                              '/io_and_status_controller/zero_ftsensor); empty: average')
+    stale_timeout: float = param(0.05, 'input older than this stops the primitive [s]',
+                                 low=0.001, high=5.0)
+    path_velocity: float = param(0.05, 'tangential tip velocity limit [m/s]', low=1e-4,
+                                 high=1.0)
+    path_acceleration: float = param(0.5, 'tangential tip acceleration limit [m/s^2]',
+                                     low=1e-3, high=20.0)
+    path_jerk: float = param(5.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
+    pretension_speed: float = param(0.01, 'tip speed while pulling until taut [m/s]',
+                                    low=1e-4, high=0.2)
+    pretension_travel: float = param(0.1, 'travel limit of a pretension (goal distance 0) [m]',
+                                     low=1e-3, high=1.0)
+    retension_travel: float = param(0.05, 'travel limit of the pull after a slack peel [m]',
+                                    low=0.0, high=0.5)
+    strap_ea: float = param(400.0, 'strap axial stiffness EA for the gain schedule [N]',
+                            low=1.0, high=1e6)
+    regulation_bandwidth: float = param(25.0, 'tension loop bandwidth k * gain [rad/s]',
+                                        low=0.1, high=200.0)
+    regulation_ramp: float = param(0.4, 'ramp-tracking integrator zero / bandwidth (0: off)',
+                                   low=0.0, high=1.0)
+    regulation_rate: float = param(0.02, 'largest offset rate [m/s]', low=1e-4, high=0.5)
+    regulation_max_offset: float = param(0.03, 'largest |offset| from the nominal tip [m]',
+                                         low=1e-4, high=0.3)
+    relief_distance: float = param(0.005, 'move towards the hinge after a force-limit stop [m]',
+                                   low=0.0, high=0.05)
+    joint_velocity_limit: float = param(1.0, 'joint command velocity limit [rad/s]',
+                                        low=0.01, high=3.2)
+    joint_acceleration_limit: float = param(10.0, 'joint command acceleration limit '
+                                            '[rad/s^2]', low=0.1, high=100.0)
+    ik_tolerance: float = param(1e-4, 'IK position tolerance [m]', low=1e-7, high=1e-2)
+    ik_angle_tolerance: float = param(1e-3, 'IK orientation tolerance [rad]', low=1e-6,
+                                      high=0.1)
+    ik_iterations: int = param(10, 'IK iteration cap per control cycle', low=1, high=1000)
+    ik_damping: float = param(1e-3, 'IK damping lambda', low=1e-8, high=1.0)
+    check_spacing: float = param(0.005, 'spacing of the reachability check of a path [m]',
+                                 low=1e-4, high=0.1)
+
+    def __post_init__(self) -> None:
+        for f in self.__dataclass_fields__.values():
+            value = getattr(self, f.name)
+            low, high = f.metadata.get('low'), f.metadata.get('high')
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                if not math.isfinite(value) or (low is not None and value < low) or \
+                        (high is not None and value > high):
+                    raise ValueError(f'ForceLoopConfig.{f.name} must be in [{low}, {high}], '
+                                     f'got {value!r}')
+        if self.target_tension <= self.tension_threshold:
+            raise ValueError('ForceLoopConfig.target_tension must exceed tension_threshold')
+        if self.max_tension <= self.target_tension:
+            raise ValueError('ForceLoopConfig.max_tension must exceed target_tension')
+        if int(self.tare_samples) != self.tare_samples or int(self.ik_iterations) != \
+                self.ik_iterations:
+            raise ValueError('ForceLoopConfig.tare_samples/ik_iterations must be integers')
+
+    @property
+    def dt(self) -> float:
+        """Return the control period [s]."""
+        return 1.0 / self.control_rate
+
+
+@dataclass(frozen=True)
+class Goal:
+    """One ExecutePrimitive goal (plane frame, SI units)."""
+
+    type: int  # noqa: A003 (the MotionPrimitive field name)
+    alpha: float = 0.0
+    distance: float = 0.0
+    delta_phi: float = 0.0
+    hinge: Tuple[float, float] = (0.0, 0.0)
+    max_force: float = 0.0
+
+    def validate(self) -> Optional[str]:
+        """Return why the goal is invalid, or None."""
+        values = (self.alpha, self.distance, self.delta_phi, self.max_force) + tuple(self.hinge)
+        if not all(math.isfinite(v) for v in values):
+            return 'goal has NaN/Inf fields'
+        if self.type not in (PEELING, NON_PEELING, PRETENSION):
+            return f'unknown primitive type {self.type}'
+        if self.distance < 0.0 or self.max_force < 0.0:
+            return 'distance and max_force must be >= 0'
+        if self.type == NON_PEELING and abs(self.delta_phi) > math.pi:
+            return 'delta_phi must be within [-pi, pi]'
+        return None
+
+
+@dataclass
+class Feedback:
+    """Progress of the running primitive."""
+
+    tip: np.ndarray
+    tension: float
+    progress: float
+
+
+@dataclass
+class Result:
+    """Outcome of a primitive (ExecutePrimitive.Result fields, plane frame)."""
+
+    success: bool
+    reason: str
+    detached: bool = False
+    tip: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    torque: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    beta: float = 0.0
+    tension: float = 0.0
+    taut: bool = False
+    max_tension: float = 0.0
+    taut_fraction: float = 0.0
+
+
+@dataclass
+class CycleOutput:
+    """What one cycle produces: a joint command (None: nothing to send), a result when done."""
+
+    q_command: Optional[np.ndarray]
+    result: Optional[Result]
+    feedback: Optional[Feedback]
+
+
+@dataclass(frozen=True)
+class WrenchSample:
+    """A wrench as received: time [s], header frame, force [N] and torque [N m]."""
+
+    stamp: float
+    frame: str
+    force: Sequence[float]
+    torque: Sequence[float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class JointSample:
+    """A joint state as received: time [s], names and positions (any order)."""
+
+    stamp: float
+    names: Sequence[str]
+    positions: Sequence[float]
+
+
+class ForceLoop:
+    """The tautness loop core (one instance per arm; not thread-safe)."""
+
+    def __init__(self, config: ForceLoopConfig, arm: ArmModel) -> None:
+        self.config = config
+        self.arm = arm
+        self.ik = IKSolver(arm, tolerance=config.ik_tolerance,
+                           angle_tolerance=config.ik_angle_tolerance,
+                           max_iterations=config.ik_iterations, damping=config.ik_damping)
+        self.limits = PathLimits(config.path_velocity, config.path_acceleration,
+                                 config.path_jerk)
+        self.state = IDLE
+        self.bias_force = np.zeros(3)
+        self.bias_torque = np.zeros(3)
+        self.bias_frame = ''
+        self.bias_ready = False
+        self.dropped = {'wrench': 0, 'joint': 0}
+        self.tool_rotation: Optional[np.ndarray] = None
+        self._q_meas: Optional[np.ndarray] = None
+        self._q_time = -math.inf
+        self._wrench: Optional[WrenchSample] = None
+        self._wrench_time = -math.inf
+        self._force_lp: Optional[np.ndarray] = None
+        self._q_cmd: Optional[np.ndarray] = None
+        self._q_ik: Optional[np.ndarray] = None
+        self._v_cmd = np.zeros(arm.dof)
+        self._goal: Optional[Goal] = None
+        self._reset_primitive()
+
+    # ----------------------------------------------------------------- inputs
+    def _take_wrench(self, sample: Optional[WrenchSample], now: float) -> None:
+        if sample is None:
+            return
+        force = np.asarray(sample.force, dtype=float)
+        torque = np.asarray(sample.torque, dtype=float)
+        if force.shape != (3,) or torque.shape != (3,) or not (
+                np.all(np.isfinite(force)) and np.all(np.isfinite(torque))):
+            self.dropped['wrench'] += 1
+            return
+        self._wrench = WrenchSample(sample.stamp, sample.frame, force, torque)
+        self._wrench_time = float(sample.stamp)
+        self._new_wrench = True
+
+    def _take_joints(self, sample: Optional[JointSample]) -> None:
+        if sample is None:
+            return
+        try:
+            q = self.arm.from_joint_state(sample.names, sample.positions)
+        except MissingJoint:
+            self.dropped['joint'] += 1
+            return
+        self._q_meas = q
+        self._q_time = float(sample.stamp)
+
+    def set_bias(self, force: Sequence[float], torque: Sequence[float], frame: str) -> None:
+        """Set the tare bias (zero after a driver's tare service)."""
+        self.bias_force = np.asarray(force, dtype=float).copy()
+        self.bias_torque = np.asarray(torque, dtype=float).copy()
+        self.bias_frame = frame
+        self.bias_ready = True
+        self._force_lp = None
+
+    # ------------------------------------------------------------ primitives
+    @property
+    def busy(self) -> bool:
+        """Return True while a primitive runs."""
+        return self.state != IDLE
+
+    def _reset_primitive(self) -> None:
+        self._traj: Optional[TipTrajectory] = None
+        self._t0 = 0.0
+        self._offset = 0.0
+        self._ramp = 0.0
+        self._direction: Optional[np.ndarray] = None
+        self._cycles = 0
+        self._taut_cycles = 0
+        self._max_tension = 0.0
+        self._travel = 0.0
+        self._start_tip = np.zeros(2)
+        self._done_reason: Optional[str] = None
+        self._new_wrench = False
+        self._tare_sum = np.zeros(6)
+        self._tare_count = 0
+        self._pending: Optional[Result] = None
+        self._last_good_direction: Optional[np.ndarray] = None
+
+    def start(self, goal: Goal, now: float, tare: bool = True) -> Optional[Result]:
+        """
+        Start ``goal``; return a Result right away when it cannot start.
+
+        ``tare`` (PRETENSION only): average wrench samples into the bias first;
+        False when the node tared through a driver service (then call
+        :meth:`set_bias` with zeros).
+        """
+        if self.busy:
+            return Result(False, 'busy')
+        why = goal.validate()
+        if why is not None:
+            return Result(False, 'invalid_goal')
+        if self._q_meas is None or now - self._q_time > self.config.stale_timeout or \
+                self._wrench is None or now - self._wrench_time > self.config.stale_timeout:
+            return Result(False, 'stale_input')
+        if goal.type != PRETENSION and not self.bias_ready:
+            return Result(False, 'invalid_goal')
+        self._reset_primitive()
+        self._goal = goal
+        q = self._q_meas if self._q_cmd is None else self._q_cmd
+        if goal.type == PRETENSION or self.tool_rotation is None:
+            self.tool_rotation, _ = self.arm.frame_pose(self._q_meas)
+        if self._q_cmd is None:
+            self._q_cmd = self._q_meas.copy()
+            self._v_cmd = np.zeros(self.arm.dof)
+        self._q_ik = q.copy()
+        tip = self.arm.tip_plane(q)
+        self._start_tip = tip
+        try:
+            if goal.type == PEELING:
+                traj = TipTrajectory.line(tip, goal.alpha, goal.distance, self.limits)
+            elif goal.type == NON_PEELING:
+                traj = TipTrajectory.arc(tip, goal.hinge, goal.delta_phi, self.limits)
+            else:
+                travel = goal.distance or self.config.pretension_travel
+                traj = TipTrajectory.line(tip, goal.alpha, travel, self.limits)
+        except ValueError:
+            self._goal = None
+            return Result(False, 'invalid_goal')
+        if not self._path_reachable(traj, q):
+            self._goal = None
+            return self._result(False, 'unreachable')
+        self._traj = traj
+        self._t0 = now
+        if goal.type == PRETENSION:
+            self.state = TARE if tare else PRETENSIONING
+            if not tare and not self.bias_ready:
+                self.set_bias(np.zeros(3), np.zeros(3), self._wrench.frame)
+        else:
+            self.state = EXECUTING
+        return None
+
+    def _path_reachable(self, traj: TipTrajectory, q: np.ndarray) -> bool:
+        margin = self.config.regulation_max_offset
+        points = list(traj.samples(self.config.check_spacing))
+        if traj.centre is not None:
+            # The regulation may move the tip radially by up to the offset limit.
+            for p in traj.samples(max(self.config.check_spacing * 4, 0.02)):
+                radial = p - traj.centre
+                radial /= max(np.linalg.norm(radial), 1e-9)
+                points.append(p + margin * radial)
+        for xy in points:
+            res = self.ik.solve_plane(xy, self.tool_rotation, q, max_iterations=100)
+            if not res.success:
+                return False
+            q = res.q
+        return True
+
+    def cancel(self) -> Optional[Result]:
+        """Cancel the running primitive: hold and return its result ('canceled')."""
+        if not self.busy:
+            return None
+        return self._finish(False, 'canceled')
+
+    # --------------------------------------------------------------- helpers
+    def _tension(self, now: float) -> Tuple[Optional[np.ndarray], float]:
+        """Update the low-passed tared in-plane force; return (force (2,), tension)."""
+        if self._new_wrench and self._q_meas is not None and self.bias_ready:
+            w = self._wrench
+            raw = np.asarray(w.force) - self.bias_force
+            planar = self.arm.force_in_plane(self._q_meas, w.frame, raw)
+            if self._force_lp is None:
+                self._force_lp = planar
+            else:
+                a = 1.0 - math.exp(-2.0 * math.pi * self.config.lowpass_cutoff * self.config.dt)
+                self._force_lp = self._force_lp + a * (planar - self._force_lp)
+        self._new_wrench = False
+        if self._force_lp is None:
+            return None, 0.0
+        return self._force_lp, float(np.hypot(*self._force_lp))
+
+    def _result(self, success: bool, reason: str, detached: bool = False) -> Result:
+        force, tension = (self._force_lp, float(np.hypot(*self._force_lp))) \
+            if self._force_lp is not None else (np.zeros(2), 0.0)
+        beta, _ = beta_and_tension(force)
+        tip = self.arm.tip_plane(self._q_meas) if self._q_meas is not None else np.zeros(2)
+        torque = np.zeros(3)
+        if self._wrench is not None:
+            torque = np.asarray(self._wrench.torque) - self.bias_torque
+        return Result(success, reason, detached, tip, np.array([force[0], force[1], 0.0]),
+                      torque, beta, tension, tension > self.config.tension_threshold,
+                      self._max_tension,
+                      self._taut_cycles / self._cycles if self._cycles else 0.0)
+
+    def _finish(self, success: bool, reason: str, detached: bool = False) -> Result:
+        result = self._result(success, reason, detached)
+        self.state = IDLE
+        self._goal = None
+        self._traj = None
+        self._v_cmd = np.zeros(self.arm.dof)
+        return result
+
+    def _limit_joints(self, q_target: np.ndarray) -> np.ndarray:
+        dt = self.config.dt
+        v = (q_target - self._q_cmd) / dt
+        a_max = self.config.joint_acceleration_limit * dt
+        v = np.clip(v, self._v_cmd - a_max, self._v_cmd + a_max)
+        v_max = self.config.joint_velocity_limit
+        v = np.clip(v, -v_max, v_max)
+        self._v_cmd = v
+        self._q_cmd = self._q_cmd + v * dt
+        return self._q_cmd.copy()
+
+    def _hold(self) -> Optional[np.ndarray]:
+        self._v_cmd = np.zeros(self.arm.dof)
+        return None if self._q_cmd is None else self._q_cmd.copy()
+
+    def _command_tip(self, xy: np.ndarray) -> Optional[np.ndarray]:
+        res = self.ik.solve_plane(xy, self.tool_rotation, self._q_ik)
+        if not res.success:
+            return None
+        self._q_ik = res.q
+        return self._limit_joints(res.q)
+
+    def _out_direction(self, force: Optional[np.ndarray], tension: float,
+                       tip: np.ndarray) -> np.ndarray:
+        """Return the unit vector hinge -> tip: from the force when taut, else the last."""
+        if force is not None and tension > self.config.tension_threshold:
+            self._last_good_direction = -force / tension
+        if self._last_good_direction is not None:
+            return self._last_good_direction
+        goal = self._goal
+        if goal is not None and goal.type == NON_PEELING:
+            d = tip - np.asarray(goal.hinge)
+            return d / max(np.linalg.norm(d), 1e-9)
+        alpha = goal.alpha if goal is not None else math.pi / 2
+        return np.array([math.cos(alpha), math.sin(alpha)])
+
+    # ------------------------------------------------------------------ cycle
+    def cycle(self, now: float, wrench: Optional[WrenchSample] = None,
+              joints: Optional[JointSample] = None) -> CycleOutput:
+        """One control cycle: new samples in (None: none arrived), command and result out."""
+        self._take_wrench(wrench, now)
+        self._take_joints(joints)
+        force, tension = self._tension(now)
+        if self.state == IDLE:
+            return CycleOutput(self._hold(), None, None)
+        cfg = self.config
+        stale = (now - self._wrench_time > cfg.stale_timeout
+                 or now - self._q_time > cfg.stale_timeout)
+        if stale:
+            return CycleOutput(self._hold(), self._finish(False, 'stale_input'), None)
+        if self.state == TARE:
+            w = self._wrench
+            if wrench is not None and w is not None and w.stamp == wrench.stamp:
+                self._tare_sum += np.concatenate([w.force, w.torque])
+                self._tare_count += 1
+            if self._tare_count >= cfg.tare_samples:
+                mean = self._tare_sum / self._tare_count
+                self.set_bias(mean[:3], mean[3:], w.frame)
+                self.state = PRETENSIONING
+                self._t0 = now
+            return CycleOutput(self._hold(), None, self._feedback(0.0, tension))
+        self._cycles += 1
+        if tension > cfg.tension_threshold:
+            self._taut_cycles += 1
+        self._max_tension = max(self._max_tension, tension)
+        limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
+            else cfg.max_tension
+        if self.state != RELIEVING and tension > limit:
+            self._pending = Result(False, 'force_limit')
+            toward = -self._out_direction(force, tension, self._start_tip)
+            tip_now = self.arm.tip_plane(self._q_cmd)
+            self._traj = TipTrajectory.line(tip_now, math.atan2(toward[1], toward[0]),
+                                            cfg.relief_distance, self.limits)
+            self._t0 = now
+            self._offset = 0.0
+            self.state = RELIEVING
+        t = now - self._t0
+        if self.state == RELIEVING:
+            xy, progress = self._traj.at(t)
+            q = self._command_tip(xy)
+            if q is None or progress >= 1.0:
+                return CycleOutput(self._hold() if q is None else q,
+                                   self._finish(False, 'force_limit'), None)
+            return CycleOutput(q, None, self._feedback(progress, tension))
+        if self.state == PRETENSIONING:
+            return self._pretension_cycle(now, t, tension)
+        if self.state == RETENSIONING:
+            return self._retension_cycle(now, t, force, tension)
+        return self._execute_cycle(now, t, force, tension)
+
+    def _feedback(self, progress: float, tension: float) -> Feedback:
+        tip = self.arm.tip_plane(self._q_meas) if self._q_meas is not None else np.zeros(2)
+        return Feedback(tip, tension, progress)
+
+    def _pretension_cycle(self, now: float, t: float, tension: float) -> CycleOutput:
+        cfg = self.config
+        if tension >= cfg.target_tension:
+            return CycleOutput(self._hold(), self._finish(True, ''), None)
+        self._travel = min(self._travel + cfg.pretension_speed * cfg.dt, self._traj.length)
+        xy = self._traj.point(self._travel)
+        q = self._command_tip(xy)
+        if q is None:
+            return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
+        if self._travel >= self._traj.length:
+            return CycleOutput(q, self._finish(False, 'not_taut'), None)
+        return CycleOutput(q, None, self._feedback(self._travel / self._traj.length, tension))
+
+    def _retension_cycle(self, now: float, t: float, force, tension: float) -> CycleOutput:
+        cfg = self.config
+        if tension > cfg.tension_threshold:
+            return CycleOutput(self._hold(), self._finish(True, ''), None)
+        self._travel = min(self._travel + cfg.pretension_speed * cfg.dt, self._traj.length)
+        q = self._command_tip(self._traj.point(self._travel))
+        if q is None:
+            return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
+        if self._travel >= self._traj.length:
+            return CycleOutput(q, self._finish(True, '', detached=True), None)
+        return CycleOutput(q, None, self._feedback(1.0, tension))
+
+    def _execute_cycle(self, now: float, t: float, force, tension: float) -> CycleOutput:
+        cfg = self.config
+        goal = self._goal
+        nominal, progress = self._traj.at(t)
+        out = self._out_direction(force, tension, nominal)
+        # Gain schedule on k = EA / r, r the nominal distance to the hinge.
+        if goal.type == NON_PEELING:
+            radius = max(float(np.linalg.norm(nominal - np.asarray(goal.hinge))), 0.01)
+        else:
+            radius = max(self.arm.geometry.initial_peeled, 0.01)
+        gain = cfg.regulation_bandwidth * radius / cfg.strap_ea
+        error = cfg.target_tension - tension
+        if t >= self._traj.duration:
+            self._ramp = 0.0          # the rotation stopped: so did the ramp
+        elif goal.type == NON_PEELING:
+            # Second integrator: learns the rate at which the radius error of a
+            # rotation about a wrong hinge grows (a ramp), so it is tracked
+            # without a steady tension error (type-2 loop).
+            zero = cfg.regulation_ramp * cfg.regulation_bandwidth
+            self._ramp = min(max(self._ramp + zero * gain * error * cfg.dt,
+                                 -cfg.regulation_rate), cfg.regulation_rate)
+        rate = gain * error + self._ramp
+        if goal.type == PEELING:
+            # Peel: only keep it taut; never push back against the peel force.
+            rate = 0.0
+        rate = min(max(rate, -cfg.regulation_rate), cfg.regulation_rate)
+        self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
+                           cfg.regulation_max_offset)
+        q = self._command_tip(nominal + self._offset * out)
+        if q is None:
+            return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
+        if progress >= 1.0 and t >= self._traj.duration:
+            if goal.type == PEELING and tension <= cfg.tension_threshold:
+                if cfg.retension_travel <= 0.0:
+                    return CycleOutput(q, self._finish(True, '', detached=True), None)
+                tip = self.arm.tip_plane(self._q_cmd)
+                self._traj = TipTrajectory.line(tip, math.atan2(out[1], out[0]),
+                                                cfg.retension_travel, self.limits)
+                self._travel = 0.0
+                self.state = RETENSIONING
+                return CycleOutput(q, None, self._feedback(1.0, tension))
+            if self._settled():
+                return CycleOutput(q, self._finish(True, ''), None)
+        return CycleOutput(q, None, self._feedback(progress, tension))
+
+    def _settled(self) -> bool:
+        """Return True when the joint command has caught up with the IK solution."""
+        return bool(np.max(np.abs(self._q_ik - self._q_cmd)) < 1e-5)
