@@ -25,7 +25,7 @@ def arm():
 
 
 def tool_force(arm, tension: float, beta: float) -> np.ndarray:
-    """The force (tool frame) of an in-plane pull of ``tension`` along ``beta``, plus bias."""
+    """Return the tool-frame force of an in-plane pull of ``tension`` along ``beta``, plus bias."""
     rotation, _ = arm.frame_pose(Q0)
     base = arm.plane.vector_to_base(tension * np.array([math.cos(beta), math.sin(beta)]))
     return rotation.T @ base + BIAS

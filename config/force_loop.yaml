@@ -1,0 +1,31 @@
+# Parameters of the tautness force loop (velcro_controller.force_loop.ForceLoopConfig).
+# SI units (m, s, N, rad).
+velcro_force_loop:
+  ros__parameters:
+    control_rate: 500.0                  # control cycles per second [Hz]
+    tension_threshold: 0.3               # tautness threshold of the in-plane tension [N]
+    target_tension: 1.0                  # regulated tension in rotations and pretension (below the peel force) [N]
+    max_tension: 30.0                    # abort above this tension (goal max_force = 0) [N]
+    lowpass_cutoff: 20.0                 # cutoff of the tension low-pass [Hz]
+    tare_samples: 100                    # wrench samples averaged into the bias
+    tare_service: ''                     # std_srvs/Trigger tare service of the driver (e.g. /io_and_status_controller/zero_ftsensor); empty: average
+    stale_timeout: 0.05                  # input older than this stops the primitive [s]
+    path_velocity: 0.05                  # tangential tip velocity limit [m/s]
+    path_acceleration: 0.5               # tangential tip acceleration limit [m/s^2]
+    path_jerk: 5.0                       # tangential tip jerk limit [m/s^3]
+    pretension_speed: 0.01               # tip speed while pulling until taut [m/s]
+    pretension_travel: 0.1               # travel limit of a pretension (goal distance 0) [m]
+    retension_travel: 0.05               # travel limit of the pull after a slack peel [m]
+    strap_ea: 400.0                      # strap axial stiffness EA for the gain schedule [N]
+    regulation_bandwidth: 25.0           # tension loop bandwidth k * gain [rad/s]
+    regulation_ramp: 0.4                 # ramp-tracking integrator zero / bandwidth (0: off)
+    regulation_rate: 0.02                # largest offset rate [m/s]
+    regulation_max_offset: 0.03          # largest |offset| from the nominal tip [m]
+    relief_distance: 0.005               # move towards the hinge after a force-limit stop [m]
+    joint_velocity_limit: 1.0            # joint command velocity limit [rad/s]
+    joint_acceleration_limit: 10.0       # joint command acceleration limit [rad/s^2]
+    ik_tolerance: 0.0001                 # IK position tolerance [m]
+    ik_angle_tolerance: 0.001            # IK orientation tolerance [rad]
+    ik_iterations: 10                    # IK iteration cap per control cycle
+    ik_damping: 0.001                    # IK damping lambda
+    check_spacing: 0.005                 # spacing of the reachability check of a path [m]
