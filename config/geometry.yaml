@@ -4,6 +4,7 @@
   ros__parameters:
     base_frame: base_link            # frame of the arm base; plane_origin/plane_rpy are in it
     tool_frame: tool0                # flange frame the F/T sensor and gripper are mounted on
+    plane_frame: strap_plane         # frame_id of the strap plane in estimates and results
     tool_offset: [0.0, 0.0, 0.0]     # gripped strap end in tool_frame (m)
     plane_origin: [-0.28, 0.16, 0.0] # strap plane origin (the strap's start) in base_frame (m)
     plane_rpy: [0.0, 0.0, 0.0]       # strap plane orientation in base_frame (rad)

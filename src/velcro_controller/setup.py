@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'planner_node = velcro_controller.planner_node:main',
+            'force_loop_node = velcro_controller.force_loop_node:main',
         ],
     },
 )

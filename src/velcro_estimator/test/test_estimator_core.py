@@ -68,7 +68,7 @@ def test_update_runs_the_requested_step_and_slack_skips_f1(arm):
     core.request(0.0, 1, INITIALIZE, None)
     core.poll(feed(core, arm, 0.0))
     core.request(1.0, 2, UPDATE, Action(0.0, 0.0, 1, 0.0), ('F1', 'F2'))
-    done = core.poll(feed(core, arm, 1.0, tension=0.1))   # slack: below 0.5 N
+    done = core.poll(feed(core, arm, 1.0, tension=0.1))   # slack: below 0.3 N
     assert done.seq == 2 and not done.observation.taut
 
 

@@ -45,11 +45,11 @@ class EstimatorNodeConfig:
                                    high=100000)
     dwell_timeout: float = param(2.0, 'a dwell without enough samples by then fails [s]',
                                  low=0.01, high=60.0)
-    tension_threshold: float = param(0.5, 'tension below which the strap counts as slack '
-                                     '(F1/F2 skipped) [N]', low=0.0, high=100.0)
+    tension_threshold: float = param(0.3, 'tension below which the strap counts as slack '
+                                     "(F1/F2 skipped; as the force loop's) [N]", low=0.0,
+                                     high=100.0)
     seed: int = param(0, 'seed of the filter random stream (-1: from the OS)', low=-1,
                       high=2 ** 31 - 1)
-    plane_frame: str = param('strap_plane', 'frame_id of the estimates (the strap plane)')
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.dwell_duration) and 0.0 <= self.dwell_duration <= 5.0):
@@ -60,8 +60,6 @@ class EstimatorNodeConfig:
             raise ValueError('dwell_timeout must be finite and longer than dwell_duration')
         if not (math.isfinite(self.tension_threshold) and self.tension_threshold >= 0.0):
             raise ValueError(f'tension_threshold must be >= 0 N, got {self.tension_threshold!r}')
-        if not self.plane_frame:
-            raise ValueError('plane_frame must be non-empty')
 
 
 class DwellTimeout(RuntimeError):

@@ -71,7 +71,7 @@ class EstimatorNode(Node):
         self.reported = dict(self.core.dropped)
         self.get_logger().info(
             f'estimating with {self.filter_config.num_particles} particles; plane frame '
-            f'{self.settings.plane_frame!r}, arm {self.arm.urdf}')
+            f'{self.geometry.plane_frame!r}, arm {self.arm.urdf}')
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -137,7 +137,7 @@ class EstimatorNode(Node):
         stamp = self.get_clock().now().to_msg()
         msg = conversions.fill_estimate(PeelingEstimate(), done.estimate, done.particles,
                                         done.seq, slack=not done.observation.taut)
-        msg.header.stamp, msg.header.frame_id = stamp, self.settings.plane_frame
+        msg.header.stamp, msg.header.frame_id = stamp, self.geometry.plane_frame
         cloud = conversions.fill_cloud(ParticleCloud(), done.particles, done.seq, Particle)
         cloud.header = msg.header
         self.cloud_pub.publish(cloud)

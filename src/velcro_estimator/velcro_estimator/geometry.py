@@ -48,6 +48,7 @@ class GeometryConfig:
 
     base_frame: str = param('base_link', 'frame of the arm base; plane_origin/plane_rpy are in it')
     tool_frame: str = param('tool0', 'flange frame the F/T sensor and gripper are mounted on')
+    plane_frame: str = param('strap_plane', 'frame_id of the strap plane in estimates and results')
     tool_offset: Tuple[float, float, float] = param(
         (0.0, 0.0, 0.0), 'gripped strap end in tool_frame [m]')
     plane_origin: Tuple[float, float, float] = param(
@@ -70,8 +71,8 @@ class GeometryConfig:
             raise ValueError(f'joints must be distinct names, got {self.joints!r}')
         if self.force_sign not in (1.0, -1.0):
             raise ValueError(f'force_sign must be +1 or -1, got {self.force_sign!r}')
-        if not self.base_frame or not self.tool_frame:
-            raise ValueError('base_frame and tool_frame must be non-empty')
+        if not self.base_frame or not self.tool_frame or not self.plane_frame:
+            raise ValueError('base_frame, tool_frame and plane_frame must be non-empty')
         if not (math.isfinite(self.initial_peeled) and 0.005 <= self.initial_peeled <= 2.0):
             raise ValueError(
                 f'initial_peeled must be in [0.005, 2] m, got {self.initial_peeled!r}')

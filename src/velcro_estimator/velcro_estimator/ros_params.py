@@ -48,9 +48,10 @@ def declare_config(node, cls, on_change: Optional[Callable[[Any], None]] = None)
     """
     Declare every parameter of ``cls`` on ``node`` and return the validated config.
 
-    ``on_change(new_config)`` is called after a valid runtime change; invalid
-    changes are rejected (``SetParametersResult.successful = False`` with the
-    reason) and leave the config as it was.
+    ``on_change(new_config)`` is called on a valid runtime change and may refuse
+    it by raising ``ValueError``; invalid or refused changes are rejected
+    (``SetParametersResult.successful = False`` with the reason) and leave the
+    config as it was.
     """
     specs = params.specs(cls)
     for spec in specs:
@@ -66,11 +67,11 @@ def declare_config(node, cls, on_change: Optional[Callable[[Any], None]] = None)
             return SetParametersResult(successful=True)
         try:
             new = params.from_params(cls, mine, source='parameter change', base=state['config'])
+            if on_change is not None:
+                on_change(new)     # may refuse with ValueError (e.g. while moving)
         except ValueError as err:
             return SetParametersResult(successful=False, reason=str(err))
         state['config'] = new
-        if on_change is not None:
-            on_change(new)
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(check)
