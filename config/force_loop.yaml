@@ -21,6 +21,8 @@ velcro_force_loop:
     regulation_ramp: 0.4                 # ramp-tracking integrator zero / bandwidth (0: off)
     regulation_rate: 0.02                # largest offset rate [m/s]
     regulation_max_offset: 0.03          # largest |offset| from the nominal tip [m]
+    relax_tolerance: 0.5                 # a rotation starts once the tension is within this above the target [N]
+    relax_timeout: 0.5                   # longest wait for that relaxation before rotating anyway [s]
     relief_distance: 0.005               # move towards the hinge after a force-limit stop [m]
     joint_velocity_limit: 1.0            # joint command velocity limit [rad/s]
     joint_acceleration_limit: 10.0       # joint command acceleration limit [rad/s^2]

@@ -61,7 +61,8 @@ class Strap:
 class Rig:
     """The loop, the strap and a perfect arm with ``delay`` cycles of latency."""
 
-    def __init__(self, slack=0.002, delay=2, config=None, r=0.1):
+    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0):
+        self.lag = lag          # s: first-order lag of the joints after the delay
         self.arm = ArmModel(GeometryConfig())
         self.config = config or ForceLoopConfig()
         self.loop = ForceLoop(self.config, self.arm)
@@ -93,7 +94,9 @@ class Rig:
             assert np.all(np.isfinite(out.q_command))
             self.commands.append(out.q_command.copy())
             self.queue.append(out.q_command.copy())
-            self.q = self.queue.popleft()
+            target = self.queue.popleft()
+            blend = 1.0 if self.lag <= 0.0 else 1.0 - math.exp(-self.config.dt / self.lag)
+            self.q = self.q + blend * (target - self.q)
         return out
 
     def run(self, goal, tare=True, max_cycles=20000, **kw):
@@ -143,13 +146,26 @@ def test_regulation_is_stable_over_the_stiffness_range(stiff_r):
     # k = EA / r from 8000 N/m (r = 5 cm) to 730 N/m (r = 55 cm), 3 cycles delay.
     rig = Rig(delay=3, r=stiff_r, slack=0.001)
     _pretension(rig)
-    # 5 mm hinge error.  Measured: 0.969 taut at r = 5 cm (a transient after the
-    # pretension's overshoot to 2 N), 1.0 at r = 55 cm.
     hinge = rig.strap.hinge + np.array([0.0, 0.005])
     result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-20.0), hinge=tuple(hinge)))
-    assert result.success and result.taut_fraction >= 0.95
+    assert result.success and result.taut_fraction >= 0.99
     tail = np.asarray(rig.tensions[-100:])
     assert np.all(tail < 2.5) and np.std(tail) < 0.4
+
+
+@pytest.mark.parametrize('dphi_deg', [-45.0, 30.0])
+def test_rotation_after_a_peel_relaxes_first_and_does_not_peel(dphi_deg):
+    """After a peel the tension is at the peel force; turning at that tension would peel."""
+    rig = Rig(delay=3, lag=0.01)
+    _pretension(rig)
+    assert rig.run(Goal(PEELING, alpha=math.radians(45.0), distance=0.01)).success
+    assert rig.tensions[-1] > 0.8 * GW
+    r0 = rig.strap.r
+    hinge = rig.strap.hinge + np.array([0.007, -0.007])
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(dphi_deg), hinge=tuple(hinge)))
+    assert result.success, result.reason
+    assert rig.strap.r - r0 <= 0.002
+    assert result.taut_fraction >= 0.99
 
 
 def test_peel_advances_and_stays_taut():

@@ -20,8 +20,10 @@ when rotating about a wrong hinge
 
 with T the low-passed, tared in-plane tension (``ArmModel.force_in_plane``,
 ``beta_and_tension``).  During a non-peel (rotation about the *estimated*
-hinge) the target keeps the strap taut below the peel force; during a peel
-the correction only pulls out (tension rises to the peel force by itself).
+hinge) the target keeps the strap taut below the peel force -- a rotation
+first waits at its start point until the tension has come down from the
+peel force of the previous peel; during a peel the correction only pulls out
+(tension rises to the peel force by itself).
 The tip goes through the warm-started IK (:mod:`velcro_controller.ik`, tool
 orientation held from the pretension's start) and the joint command is
 limited in velocity and acceleration.
@@ -31,7 +33,9 @@ States: idle (hold), tare (average wrench samples -> bias), pretension
 (after a peel ending slack: pull out along the last strap direction; no
 tension -> detached), relieve (after a force-limit stop).  Faults: invalid
 samples are dropped and counted; stale input holds and aborts
-('stale_input'); tension over the limit relieves and aborts ('force_limit');
+('stale_input'; a cycle that itself ran late only holds, for a grace of
+STALE_GRACE x stale_timeout, since the samples queued meanwhile arrive next);
+tension over the limit relieves and aborts ('force_limit');
 an unreachable path is refused before moving ('unreachable'); IK failure
 mid-way holds ('ik_failed'); cancel holds ('canceled').
 """
@@ -50,6 +54,8 @@ from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJ
 from velcro_estimator.params import param
 
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2
+#: A late cycle holds instead of aborting on old samples, for at most this many stale_timeouts.
+STALE_GRACE = 2.0
 IDLE, TARE, PRETENSIONING, EXECUTING, RETENSIONING, RELIEVING = (
     'idle', 'tare', 'pretension', 'execute', 'retension', 'relieve')
 
@@ -92,6 +98,11 @@ class ForceLoopConfig:
     regulation_rate: float = param(0.02, 'largest offset rate [m/s]', low=1e-4, high=0.5)
     regulation_max_offset: float = param(0.03, 'largest |offset| from the nominal tip [m]',
                                          low=1e-4, high=0.3)
+    relax_tolerance: float = param(0.5, 'a rotation starts once the tension is within this '
+                                   'above the target (after a peel it is at the peel force) '
+                                   '[N]', low=0.01, high=20.0)
+    relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
+                                 'anyway [s]', low=0.0, high=10.0)
     relief_distance: float = param(0.005, 'move towards the hinge after a force-limit stop [m]',
                                    low=0.0, high=0.05)
     joint_velocity_limit: float = param(1.0, 'joint command velocity limit [rad/s]',
@@ -235,6 +246,8 @@ class ForceLoop:
         self._q_ik: Optional[np.ndarray] = None
         self._v_cmd = np.zeros(arm.dof)
         self._goal: Optional[Goal] = None
+        self._last_cycle = -math.inf
+        self._stale_since: Optional[float] = None
         self._reset_primitive()
 
     # ----------------------------------------------------------------- inputs
@@ -292,6 +305,7 @@ class ForceLoop:
         self._tare_sum = np.zeros(6)
         self._tare_count = 0
         self._pending: Optional[Result] = None
+        self._relaxing = False
         self._last_good_direction: Optional[np.ndarray] = None
 
     def start(self, goal: Goal, now: float, tare: bool = True) -> Optional[Result]:
@@ -345,6 +359,7 @@ class ForceLoop:
                 self.set_bias(np.zeros(3), np.zeros(3), self._wrench.frame)
         else:
             self.state = EXECUTING
+            self._relaxing = goal.type == NON_PEELING
         return None
 
     def _path_reachable(self, traj: TipTrajectory, q: np.ndarray) -> bool:
@@ -453,8 +468,18 @@ class ForceLoop:
         if self.state == IDLE:
             return CycleOutput(self._hold(), None, None)
         cfg = self.config
+        late = now - self._last_cycle > cfg.stale_timeout
+        self._last_cycle = now
         stale = (now - self._wrench_time > cfg.stale_timeout
                  or now - self._q_time > cfg.stale_timeout)
+        if not stale:
+            self._stale_since = None
+        elif self._stale_since is None:
+            self._stale_since = now
+        if stale and late and now - self._stale_since <= STALE_GRACE * cfg.stale_timeout:
+            # This cycle itself ran late (the process was not scheduled): the samples
+            # queued meanwhile arrive next; hold now and judge the inputs then.
+            return CycleOutput(self._hold(), None, None)
         if stale:
             return CycleOutput(self._hold(), self._finish(False, 'stale_input'), None)
         if self.state == TARE:
@@ -505,7 +530,9 @@ class ForceLoop:
         cfg = self.config
         if tension >= cfg.target_tension:
             return CycleOutput(self._hold(), self._finish(True, ''), None)
-        self._travel = min(self._travel + cfg.pretension_speed * cfg.dt, self._traj.length)
+        # Slow down as the tension nears the target: the measured tension lags the pull.
+        speed = cfg.pretension_speed * min(max(1.0 - tension / cfg.target_tension, 0.1), 1.0)
+        self._travel = min(self._travel + speed * cfg.dt, self._traj.length)
         xy = self._traj.point(self._travel)
         q = self._command_tip(xy)
         if q is None:
@@ -529,6 +556,12 @@ class ForceLoop:
     def _execute_cycle(self, now: float, t: float, force, tension: float) -> CycleOutput:
         cfg = self.config
         goal = self._goal
+        if self._relaxing:
+            # A rotation first lets the tension down from the peel force to the target
+            # at the start point, or it would peel as the peel angle changes.
+            if tension <= cfg.target_tension + cfg.relax_tolerance or t > cfg.relax_timeout:
+                self._relaxing = False
+                self._t0, t = now, 0.0
         nominal, progress = self._traj.at(t)
         out = self._out_direction(force, tension, nominal)
         # Gain schedule on k = EA / r, r the nominal distance to the hinge.
@@ -540,7 +573,7 @@ class ForceLoop:
         error = cfg.target_tension - tension
         if t >= self._traj.duration:
             self._ramp = 0.0          # the rotation stopped: so did the ramp
-        elif goal.type == NON_PEELING:
+        elif goal.type == NON_PEELING and not self._relaxing:
             # Second integrator: learns the rate at which the radius error of a
             # rotation about a wrong hinge grows (a ramp), so it is tracked
             # without a steady tension error (type-2 loop).
@@ -549,8 +582,8 @@ class ForceLoop:
                                  -cfg.regulation_rate), cfg.regulation_rate)
         rate = gain * error + self._ramp
         if goal.type == PEELING:
-            # Peel: only keep it taut; never push back against the peel force.
-            rate = 0.0
+            # Peel: only pull out to keep it taut; never push back against the peel force.
+            rate = max(rate, 0.0)
         rate = min(max(rate, -cfg.regulation_rate), cfg.regulation_rate)
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)

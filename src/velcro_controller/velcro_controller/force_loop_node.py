@@ -13,17 +13,14 @@ newest samples; everything else is message conversion.  With
 a PRETENSION tares through the driver instead of averaging.
 """
 
-import threading
-import time
-
 from geometry_msgs.msg import WrenchStamped
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
+from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
@@ -38,7 +35,6 @@ LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
 FEEDBACK_PERIOD = 0.1   # s
-TARE_TIMEOUT = 5.0      # s: the driver's tare service must answer within this
 
 
 def goal_from_msg(msg) -> Goal:
@@ -50,7 +46,13 @@ def goal_from_msg(msg) -> Goal:
 
 
 class ForceLoopNode(Node):
-    """Thin adapter around :class:`ForceLoop` (see the module docstring)."""
+    """
+    Thin adapter around :class:`ForceLoop` (see the module docstring).
+
+    Everything runs in one thread (a single-threaded executor): the control
+    timer, the inputs and the action server, whose execute callback is a
+    coroutine awaiting the result the timer produces.
+    """
 
     def __init__(self) -> None:
         super().__init__('velcro_force_loop')
@@ -58,30 +60,26 @@ class ForceLoopNode(Node):
         self.config = declare_config(self, ForceLoopConfig, self._config_changed)
         self.arm = ArmModel(self.geometry)
         self.loop = ForceLoop(self.config, self.arm)
-        self.lock = threading.Lock()
+        self.reported = dict(self.loop.dropped)
         self.wrench = None
         self.joints = None
-        self.done = None              # (threading.Event, [Result]) of the running goal
-        self.feedback = None
+        self.active = None            # (goal_handle, Future of the Result) while running
+        self.feedback_time = 0.0
         self.bias_published = False
-        self.reported = {}
-        control = MutuallyExclusiveCallbackGroup()
-        actions = ReentrantCallbackGroup()
         self.command_pub = self.create_publisher(
             Float64MultiArray, '/forward_position_controller/commands', RELIABLE)
         self.bias_pub = self.create_publisher(WrenchStamped, '/velcro/wrench_bias', LATCHED)
         self.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
-                                 self._on_wrench, qos_profile_sensor_data, callback_group=control)
+                                 self._on_wrench, qos_profile_sensor_data)
         self.create_subscription(JointState, '/joint_states', self._on_joints,
-                                 qos_profile_sensor_data, callback_group=control)
-        self.tare_client = (self.create_client(Trigger, self.config.tare_service,
-                                               callback_group=actions)
+                                 qos_profile_sensor_data)
+        self.tare_client = (self.create_client(Trigger, self.config.tare_service)
                             if self.config.tare_service else None)
-        self.create_timer(1.0 / self.config.control_rate, self._cycle, callback_group=control)
+        self.create_timer(1.0 / self.config.control_rate, self._cycle)
         self.server = ActionServer(
             self, ExecutePrimitive, '/velcro/execute_primitive',
             execute_callback=self._execute, goal_callback=self._accept,
-            cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=actions)
+            cancel_callback=lambda _: CancelResponse.ACCEPT)
         self.get_logger().info(f'force loop at {self.config.control_rate:.0f} Hz; tare: '
                                f'{self.config.tare_service or "averaging while slack"}')
 
@@ -89,15 +87,16 @@ class ForceLoopNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _config_changed(self, config: ForceLoopConfig) -> None:
-        with self.lock:
-            if self.loop.busy:
-                raise ValueError('parameters cannot change while a primitive runs')
-            self.config = config
-            bias = (self.loop.bias_force, self.loop.bias_torque, self.loop.bias_frame,
-                    self.loop.bias_ready)
-            self.loop = ForceLoop(config, self.arm)
-            if bias[3]:
-                self.loop.set_bias(*bias[:3])
+        if self.loop.busy or self.active is not None:
+            raise ValueError('parameters cannot change while a primitive runs')
+        if config.control_rate != self.config.control_rate:
+            raise ValueError('control_rate applies at start-up only')
+        bias = (self.loop.bias_force, self.loop.bias_torque, self.loop.bias_frame)
+        ready = self.loop.bias_ready
+        self.config = config
+        self.loop = ForceLoop(config, self.arm)
+        if ready:
+            self.loop.set_bias(*bias)
 
     # -- inputs and the control cycle ------------------------------------------------------
     def _on_wrench(self, msg: WrenchStamped) -> None:
@@ -111,24 +110,27 @@ class ForceLoopNode(Node):
     def _cycle(self) -> None:
         wrench, self.wrench = self.wrench, None
         joints, self.joints = self.joints, None
-        with self.lock:
-            out = self.loop.cycle(self._now(), wrench, joints)
-            busy = self.loop.busy
-            dropped = dict(self.loop.dropped)
-            bias_ready = self.loop.bias_ready
-        if out.q_command is not None and (busy or out.result is not None):
+        now = self._now()
+        if self.active is not None and self.active[0].is_cancel_requested and self.loop.busy:
+            self._complete(self.loop.cancel())
+        out = self.loop.cycle(now, wrench, joints)
+        if out.q_command is not None and (self.loop.busy or out.result is not None):
             self.command_pub.publish(Float64MultiArray(data=[float(v) for v in out.q_command]))
-        if out.feedback is not None:
-            self.feedback = out.feedback
-        if bias_ready and not self.bias_published:
+        if self.loop.bias_ready and not self.bias_published:
             self._publish_bias()
-        if out.result is not None and self.done is not None:
-            event, box = self.done
-            box.append(out.result)
-            event.set()
-        if dropped != self.reported:
-            self.get_logger().warn(f'dropped invalid samples so far: {dropped}')
-            self.reported = dropped
+        if out.feedback is not None and self.active is not None \
+                and now - self.feedback_time > FEEDBACK_PERIOD:
+            self.feedback_time = now
+            self._send_feedback(self.active[0], out.feedback)
+        if out.result is not None:
+            self._complete(out.result)
+        if self.loop.dropped != self.reported:
+            self.reported = dict(self.loop.dropped)
+            self.get_logger().warn(f'dropped invalid samples so far: {self.reported}')
+
+    def _complete(self, result) -> None:
+        if result is not None and self.active is not None and not self.active[1].done():
+            self.active[1].set_result(result)
 
     def _publish_bias(self) -> None:
         msg = WrenchStamped()
@@ -143,55 +145,43 @@ class ForceLoopNode(Node):
     # -- the action server -----------------------------------------------------------------
     def _accept(self, msg) -> GoalResponse:
         why = goal_from_msg(msg).validate()
-        if why is None and (self.loop.busy or self.done is not None):
+        if why is None and (self.loop.busy or self.active is not None):
             why = 'busy'
         if why is not None:
             self.get_logger().error(f'ExecutePrimitive goal rejected: {why}')
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _tare_with_driver(self) -> bool:
-        if not self.tare_client.wait_for_service(timeout_sec=TARE_TIMEOUT):
-            return False
-        event = threading.Event()
-        future = self.tare_client.call_async(Trigger.Request())
-        future.add_done_callback(lambda _: event.set())
-        return event.wait(TARE_TIMEOUT) and bool(future.result().success)
-
-    def _execute(self, goal_handle) -> ExecutePrimitive.Result:
+    async def _execute(self, goal_handle) -> ExecutePrimitive.Result:
         goal = goal_from_msg(goal_handle.request)
-        event, box = threading.Event(), []
-        self.done = (event, box)
+        done = Future()
+        self.active = (goal_handle, done)
         try:
             tare = goal.type == PRETENSION and self.tare_client is None
-            if goal.type == PRETENSION and self.tare_client is not None:
-                if not self._tare_with_driver():
-                    return self._finish(goal_handle, Result(False, 'tare_failed'))
-                with self.lock:
-                    self.loop.set_bias((0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                                       self.geometry.tool_frame)
-                self.bias_published = False
             if goal.type == PRETENSION:
                 self.bias_published = False
-            with self.lock:
-                early = self.loop.start(goal, self._now(), tare=tare)
+                if self.tare_client is not None:
+                    if not await self._tare_with_driver():
+                        return self._finish(goal_handle, Result(False, 'tare_failed'))
+                    self.loop.set_bias((0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                       self.geometry.tool_frame)
+            early = self.loop.start(goal, self._now(), tare=tare)
             if early is not None:
                 return self._finish(goal_handle, early)
-            last_feedback = 0.0
-            while not event.wait(0.01):
-                if goal_handle.is_cancel_requested:
-                    with self.lock:
-                        result = self.loop.cancel()
-                    return self._finish(goal_handle, result or Result(False, 'canceled'))
-                if time.monotonic() - last_feedback > FEEDBACK_PERIOD and self.feedback:
-                    last_feedback = time.monotonic()
-                    self._send_feedback(goal_handle)
-            return self._finish(goal_handle, box[0])
+            return self._finish(goal_handle, await done)
         finally:
-            self.done = None
+            self.active = None
 
-    def _send_feedback(self, goal_handle) -> None:
-        fb = self.feedback
+    async def _tare_with_driver(self) -> bool:
+        if not self.tare_client.service_is_ready():
+            self.get_logger().error(f'tare service {self.config.tare_service} is not available')
+            return False
+        response = await self.tare_client.call_async(Trigger.Request())
+        if not response.success:
+            self.get_logger().error(f'tare service refused: {response.message}')
+        return bool(response.success)
+
+    def _send_feedback(self, goal_handle, fb) -> None:
         msg = ExecutePrimitive.Feedback()
         msg.tip.header.frame_id = self.geometry.plane_frame
         msg.tip.header.stamp = self.get_clock().now().to_msg()
@@ -218,7 +208,14 @@ class ForceLoopNode(Node):
             goal_handle.succeed()
         else:
             goal_handle.abort()
-            self.get_logger().warn(f'primitive ended: {result.reason}')
+        report = (f'primitive type {goal_handle.request.primitive.type} ended: '
+                  f'{result.reason or ("detached" if result.detached else "ok")}, tension '
+                  f'{result.tension:.2f} N (max {result.max_tension:.2f}), taut '
+                  f'{100 * result.taut_fraction:.1f} % of cycles')
+        if result.success:
+            self.get_logger().info(report)
+        else:
+            self.get_logger().warn(report)
         return msg
 
 
@@ -228,9 +225,7 @@ def main(args=None) -> None:
     node = None
     try:
         node = ForceLoopNode()
-        executor = MultiThreadedExecutor(num_threads=3)
-        executor.add_node(node)
-        executor.spin()
+        rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -188,6 +188,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument('--workers', type=int, help='worker processes (default: cores)')
     p.add_argument('--skip-eval', action='store_true', help='skip the timed evaluation')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
+    p.add_argument('--skip-graph', action='store_true',
+                   help='skip the node-graph benchmarks (force loop, DDS latency, RSS, demo)')
+    p.add_argument('--skip-demo', action='store_true', help='skip the timed demo episode')
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error('--episodes must be >= 1')
@@ -195,6 +198,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.error('--workers must be >= 1')
     doc = run_bench(args.episodes, args.workers, args.skip_eval, args.quiet)
     print(format_bench(doc))
+    if not args.skip_graph:
+        from velcro_eval.bench_graph_node import format_graph_bench, run_graph_bench
+        doc['graph'] = run_graph_bench(demo=not args.skip_demo)
+        print(format_graph_bench(doc['graph']))
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as stream:
             json.dump(doc, stream, indent=2)
