@@ -314,3 +314,27 @@ def test_yaml_equals_dataclass_defaults():
     assert params.load(ForceLoopConfig, str(path), ['velcro_force_loop']) == ForceLoopConfig()
     values = params.read_params_file(str(path), ['velcro_force_loop'])
     assert set(values) == set(params.to_params(ForceLoopConfig()))
+
+
+def test_a_late_cycle_holds_instead_of_aborting_then_goes_on():
+    """A cycle that ran late (the process was descheduled) judges the inputs next cycle."""
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.3, hinge=(0.1, 0.0)), rig.t) is None
+    for _ in range(20):
+        rig.step()
+    held = rig.commands[-1].copy()
+    rig.t += 0.08                                  # 80 ms without any cycle or sample
+    out = rig.step(wrench=False, joints=False)     # late, samples old: hold, no verdict
+    assert out.result is None
+    np.testing.assert_allclose(out.q_command, held, atol=0.0)
+    out = rig.step()                               # the queued samples arrive: go on
+    assert out.result is None and rig.loop.busy
+    rig.t += 0.08
+    rig.step(wrench=False, joints=False)
+    for _ in range(60):                            # but a sensor that stays silent aborts
+        out = rig.step(wrench=False)
+        if out.result is not None:
+            break
+    assert out.result is not None and out.result.reason == 'stale_input'

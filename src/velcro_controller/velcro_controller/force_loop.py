@@ -321,9 +321,10 @@ class ForceLoop:
         why = goal.validate()
         if why is not None:
             return Result(False, 'invalid_goal')
-        if self._q_meas is None or now - self._q_time > self.config.stale_timeout or \
-                self._wrench is None or now - self._wrench_time > self.config.stale_timeout:
-            return Result(False, 'stale_input')
+        if self._q_meas is None or self._wrench is None:
+            return Result(False, 'stale_input')     # nothing ever arrived
+        # Old samples are judged by the next cycles (with their grace for a late cycle).
+        self._last_cycle = now
         if goal.type != PRETENSION and not self.bias_ready:
             return Result(False, 'invalid_goal')
         self._reset_primitive()

@@ -95,10 +95,13 @@ class Monitor:
         self.pairs: List[tuple] = []
         self.sensors = {'joint_states': 0, 'wrench': 0}
         node.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED)
-        node.create_subscription(JointState, '/joint_states',
-                                 lambda _: self._count('joint_states'), qos_profile_sensor_data)
-        node.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
-                                 lambda _: self._count('wrench'), qos_profile_sensor_data)
+        # Only to see that the arm is up; dropped once it is (they arrive at 500 Hz).
+        self.sensor_subs = [
+            node.create_subscription(JointState, '/joint_states',
+                                     lambda _: self._count('joint_states'),
+                                     qos_profile_sensor_data),
+            node.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
+                                     lambda _: self._count('wrench'), qos_profile_sensor_data)]
         if truth_topic:
             node.create_subscription(StrapState, truth_topic, self._on_truth, RELIABLE)
 
@@ -207,6 +210,8 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
                            f'{graph.log_dir})')
     if not _spin_until(executor, lambda: min(monitor.sensors.values()) > 10, deadline, graph):
         raise RuntimeError(f'no /joint_states or wrench arriving: {monitor.sensors} samples')
+    for subscription in monitor.sensor_subs:
+        node.destroy_subscription(subscription)
     goal = PeelEpisode.Goal(method=args.method)
     future = client.send_goal_async(goal, feedback_callback=lambda fb: _progress(args, fb))
     t_start = time.monotonic()
