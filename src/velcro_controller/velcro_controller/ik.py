@@ -157,6 +157,20 @@ class IKSolver:
                           max_iterations)
 
 
+def central_turns(arm: ArmModel, q: np.ndarray) -> np.ndarray:
+    """
+    Return ``q`` with each joint moved by whole turns towards the middle of its range.
+
+    The same pose (revolute joints), but as far from the limits as it can be, so
+    that a path tracked from it does not run into a UR's +-2 pi limit.
+    """
+    middle = 0.5 * (arm.lower + arm.upper)
+    turns = np.round((q - middle) / (2.0 * math.pi))
+    shifted = q - 2.0 * math.pi * turns
+    inside = (shifted >= arm.lower) & (shifted <= arm.upper)
+    return np.where(inside, shifted, q)
+
+
 def seed_configuration(arm: ArmModel, tip_xy: Sequence[float],
                        tool_rotation: Optional[np.ndarray] = None,
                        solver: Optional[IKSolver] = None) -> np.ndarray:
@@ -183,7 +197,7 @@ def seed_configuration(arm: ArmModel, tip_xy: Sequence[float],
                 q0[pan_index] = wrap_angle(pan + pan_offset)
             result = solver.solve(target, rotation, q0, max_iterations=200)
             if result.success:
-                return result.q
+                return central_turns(arm, result.q)
             if best is None or result.error < best.error:
                 best = result
     raise ValueError(f'tip {tuple(float(v) for v in tip_xy)} is out of reach with the tool '

@@ -11,14 +11,13 @@ tip (the gripped strap end) is ``tool_offset`` in ``tool_frame``.
 
 Default placement (UR5, tool pointing down,
 ``velcro_controller.ik.DEFAULT_TOOL_ROTATION``): the strap plane is the
-horizontal plane through the base (z = 0), where the reachable set of the tip
-with that fixed orientation is the annulus 0.11 m .. 0.91 m about the base
-axis (measured with the IK).  The plane origin (the strap's start) is placed
-so that the base axis is at plane point (0.28, -0.16): this maximizes the
-generated Full-Obs episodes whose every tip lies in the annulus with 1-2 cm
-margins (about two thirds; the tips of the paper's generators span about
-1.4 m x 1.9 m, more than the UR5's 1.8 m diameter; see the controller's
-``test_placement``).  Collisions with the surface are not modelled.
+horizontal plane through the base (z = 0), turned and shifted so that the
+default simulated strap (the flat generator's configuration 0 of seed 0)
+lies well inside the tip's reach, the annulus 0.11 .. 0.91 m about the base
+axis.  No single placement reaches every configuration of the paper (their
+tips span about 1.4 m x 1.9 m); ``velcro_eval.placement`` fits one per
+configuration, and the demo passes it to every node.  Collisions with the
+surface are not modelled.
 """
 
 from __future__ import annotations
@@ -52,9 +51,9 @@ class GeometryConfig:
     tool_offset: Tuple[float, float, float] = param(
         (0.0, 0.0, 0.0), 'gripped strap end in tool_frame [m]')
     plane_origin: Tuple[float, float, float] = param(
-        (-0.28, 0.16, 0.0), 'origin of the strap plane frame in base_frame [m]')
+        (-0.62424, 0.280362, 0.0), 'origin of the strap plane frame in base_frame [m]')
     plane_rpy: Tuple[float, float, float] = param(
-        (0.0, 0.0, 0.0), 'orientation of the strap plane frame in base_frame '
+        (0.0, 0.0, -0.087266), 'orientation of the strap plane frame in base_frame '
         '(roll, pitch, yaw) [rad]')
     joints: Tuple[str, ...] = param(UR_JOINTS, 'arm joint names, in command order')
     urdf_path: str = param('', "arm URDF file; empty: example-robot-data's UR5")

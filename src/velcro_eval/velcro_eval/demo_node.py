@@ -17,7 +17,9 @@ phi - theta never entered the forbidden zone); E is the true energy cost the
 sim integrates.  ``--no-sim`` peels against whatever arm publishes the
 driver's topics (``/joint_states`` and the wrench), with FILE a ROS 2
 parameter file (geometry and anything else); it reports what it can without
-ground truth.
+ground truth.  With the sim, the strap plane is placed where the UR5 reaches
+the configuration's whole tip path (:mod:`velcro_eval.placement`), and that
+placement is given to every node.
 """
 
 from __future__ import annotations
@@ -164,10 +166,32 @@ def _sim_params(args) -> Dict[str, Any]:
     return {'shape': args.shape, 'seed': args.seed, 'index': args.index}
 
 
+def _placement(args, log_dir: Path) -> List[Path]:
+    """Fit the strap plane for the simulated configuration; return its parameter file."""
+    from velcro_eval.evaluate import load_scenario_file, make_scenario
+    from velcro_eval.placement import episode_tips, fit_placement, placement_params_file
+
+    if args.scenario:
+        scenario = load_scenario_file(args.scenario)[args.name]
+    else:
+        scenario = make_scenario(args.shape, args.seed, args.index)
+    origin, rpy, margin = fit_placement(episode_tips(scenario, args.seed, args.shape,
+                                                     args.index))
+    if margin <= 0.0:
+        print(f'[demo] warning: the strap does not fit in the UR5 reach ({margin:.3f} m)',
+              file=sys.stderr)
+    path = log_dir / 'placement.yaml'
+    placement_params_file(path, origin, rpy)
+    return [path]
+
+
 def run(args) -> Dict[str, Any]:
     """Run one episode; return the JSON-ready result."""
     log_dir = Path(args.log_dir or tempfile.mkdtemp(prefix='velcro-demo-'))
-    extra = [Path(args.params)] if args.params else []
+    log_dir.mkdir(parents=True, exist_ok=True)
+    # The sim's strap goes where the arm reaches it; a --params file still has the last word.
+    extra = [] if args.no_sim else _placement(args, log_dir)
+    extra += [Path(args.params)] if args.params else []
     wall0 = time.monotonic()
     with Graph(log_dir, extra) as graph:
         if not args.no_sim:

@@ -1,0 +1,41 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The fitted placement keeps every tip of the paper's configurations reachable by the IK.
+
+For 10 configurations per paper shape (seed 0), the tips of the core loop's
+Full-Obs and particle-filter episodes are placed with
+:func:`velcro_eval.placement.fit_placement` and every one is solved by the
+warm-started IK (real Pinocchio, the UR5 URDF, the default tool orientation)
+to the IK's 1e-4 m tolerance.
+"""
+
+import numpy as np
+import pytest
+from velcro_controller.ik import IKSolver, seed_configuration
+from velcro_estimator.arm_kinematics import ArmModel
+from velcro_estimator.geometry import GeometryConfig
+from velcro_eval.evaluate import make_scenario
+from velcro_eval.placement import episode_tips, fit_placement, RING
+
+
+@pytest.mark.parametrize('shape', ('flat', 'arc', 'corner'))
+def test_every_tip_of_the_generated_episodes_is_reachable(shape):
+    for index in range(10):
+        tips = episode_tips(make_scenario(shape, 0, index), 0, shape, index)
+        origin, rpy, margin = fit_placement(tips)
+        assert margin > 0.05, f'{shape} {index}: margin {margin:.3f} m'
+        arm = ArmModel(GeometryConfig(plane_origin=origin, plane_rpy=rpy))
+        solver = IKSolver(arm)
+        rotation = solver.tool_rotation_base()
+        q = seed_configuration(arm, tips[0], solver=solver)
+        for xy in tips[1:]:
+            result = solver.solve_plane(xy, rotation, q, max_iterations=200)
+            assert result.success, f'{shape} {index}: tip {xy} unreachable'
+            assert np.linalg.norm(arm.tip_plane(result.q) - xy) <= 1e-4
+            q = result.q
+
+
+def test_tips_beyond_the_reach_give_a_negative_margin():
+    wide = np.array([[0.0, 0.0], [2.0, 0.0]])          # 2 m apart: no annulus holds both
+    assert fit_placement(wide)[2] < 0.0
+    assert RING[1] - RING[0] < 1.0

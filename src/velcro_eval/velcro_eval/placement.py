@@ -1,0 +1,120 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+Place a simulated strap where the UR5 can peel it: the strap plane per scenario.
+
+The paper's configurations are 60 cm straps at tilts of +-60 deg; over all of
+them the tip paths span about 1.4 m x 1.9 m, more than the UR5's reach with
+the tool pointing down (the annulus :data:`RING` about the base axis in the
+horizontal plane through the base, measured with the IK), so no single
+placement of the strap plane serves every configuration -- just as a user
+puts a real strap where their arm reaches it.  :func:`fit_placement` takes
+the tip path of a configuration (from the core loop: Full-Obs and the
+particle-filter heuristic, :func:`episode_tips`) and returns the
+``plane_origin`` / ``plane_rpy`` (a horizontal plane turned about the base
+axis) that keeps every tip deepest inside the annulus; the demo and the
+comparisons hand it to every node.  The strap plane's frame stays the
+paper's world frame, so the method sees the same problem whatever the
+placement.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Tuple
+
+import numpy as np
+
+#: Reach of the UR5's tip with the default tool orientation (pointing down) in the
+#: horizontal plane through the base: inner and outer radius about the base axis [m].
+RING = (0.11, 0.91)
+
+
+def episode_tips(scenario, seed: int, shape: str, index: int) -> np.ndarray:
+    """Return the tip positions (K, 2) of the core loop's episodes on ``scenario``."""
+    from velcro_eval.episode import EpisodeConfig, make_rngs, run_episode
+
+    tips = []
+    for method in ('full_obs', 'pf_heuristic'):
+        result = run_episode(scenario, method, make_rngs(seed, shape, index),
+                             EpisodeConfig(record_trace=True), shape, index)
+        true = result.trace['true']
+        tips.append(true[:, 0:2] + true[:, 4:5] * np.stack(
+            [np.cos(true[:, 3]), np.sin(true[:, 3])], axis=1))
+    return np.vstack(tips)
+
+
+def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: float = 0.0
+                  ) -> Tuple[Tuple[float, float, float], Tuple[float, float, float], float]:
+    """
+    Return (plane_origin, plane_rpy, margin [m]) keeping ``tips`` (K, 2) inside ``ring``.
+
+    Searches the plane's yaw and the position of the tips in the annulus (by
+    its symmetry, along +y of the base); ``margin`` is the smallest distance of
+    a tip to the annulus' edges (negative: some tip is out of reach).
+    """
+    tips = np.asarray(tips, dtype=float)
+    if tips.ndim != 2 or tips.shape[1] != 2 or not np.all(np.isfinite(tips)):
+        raise ValueError('tips must be a finite (K, 2) array')
+    centre = 0.5 * (tips.min(axis=0) + tips.max(axis=0))
+    pts = tips - centre
+    best = (-math.inf, 0.0, 0.0, 0.0)
+    inner, outer = ring
+    for yaw in np.radians(np.arange(0.0, 360.0, 5.0)):
+        c, s = math.cos(yaw), math.sin(yaw)
+        rotated = pts @ np.array([[c, s], [-s, c]])
+        for rho in np.arange(0.30, 0.75, 0.01):
+            for shift in np.arange(-0.2, 0.201, 0.02):
+                x = rotated[:, 0] + shift
+                y = rotated[:, 1] + rho
+                radius = np.hypot(x, y)
+                margin = float(min(np.min(radius - inner), np.min(outer - radius)))
+                if margin > best[0]:
+                    best = (margin, float(yaw), float(rho), float(shift))
+    margin, yaw, rho, shift = best
+    c, s = math.cos(yaw), math.sin(yaw)
+    # base = origin + Rz(yaw) @ plane: the plane point `centre` lands at (shift, rho).
+    origin_xy = np.array([shift, rho]) - np.array([[c, -s], [s, c]]) @ centre
+    yaw = math.remainder(yaw, 2.0 * math.pi)
+    return ((float(origin_xy[0]), float(origin_xy[1]), float(height)), (0.0, 0.0, yaw),
+            margin)
+
+
+def placement_params_file(path, origin, rpy) -> None:
+    """Write a ``/**`` parameter file with the placement (for every node)."""
+    with open(path, 'w', encoding='utf-8') as stream:
+        stream.write('# The strap plane placed for this configuration '
+                     '(velcro_eval.placement).\n/**:\n  ros__parameters:\n')
+        stream.write(f'    plane_origin: [{origin[0]:.6f}, {origin[1]:.6f}, {origin[2]:.6f}]\n')
+        stream.write(f'    plane_rpy: [{rpy[0]:.6f}, {rpy[1]:.6f}, {rpy[2]:.6f}]\n')
+
+
+def main(argv=None) -> int:
+    """Print the placement parameter file of one configuration (for ros2 launch users)."""
+    import argparse
+    import sys
+
+    from velcro_eval.evaluate import load_scenario_file, make_scenario
+
+    parser = argparse.ArgumentParser(description='Write the strap-plane placement of one '
+                                     'configuration as a /** ROS 2 parameter file.')
+    parser.add_argument('--shape', default='flat')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--index', type=int, default=0)
+    parser.add_argument('--scenario', help='scenario file (with --name)')
+    parser.add_argument('--name')
+    parser.add_argument('--out', default='-', help='file to write (default: stdout)')
+    args = parser.parse_args(argv)
+    if args.scenario:
+        scenario = load_scenario_file(args.scenario)[args.name]
+    else:
+        scenario = make_scenario(args.shape, args.seed, args.index)
+    origin, rpy, margin = fit_placement(episode_tips(scenario, args.seed, args.shape,
+                                                     args.index))
+    out = '/dev/stdout' if args.out == '-' else args.out
+    placement_params_file(out, origin, rpy)
+    print(f'# margin inside the reach annulus: {margin:.3f} m', file=sys.stderr)
+    return 0 if margin > 0.0 else 1
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
