@@ -23,7 +23,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-
+            'planner_node = velcro_controller.planner_node:main',
+            'force_loop_node = velcro_controller.force_loop_node:main',
         ],
     },
 )

@@ -8,6 +8,16 @@ parameter file).  The strap plane's frame P is placed in ``base_frame`` by
 tf2 use); its x-y plane is the cores' planar frame (x along the strap's start
 direction, y towards the free side, angles counter-clockwise about +z).  The
 tip (the gripped strap end) is ``tool_offset`` in ``tool_frame``.
+
+Default placement (UR5, tool pointing down,
+``velcro_controller.ik.DEFAULT_TOOL_ROTATION``): the strap plane is the
+horizontal plane through the base (z = 0), turned and shifted so that the
+default simulated strap (the flat generator's configuration 0 of seed 0)
+lies well inside the tip's reach, the annulus 0.11 .. 0.91 m about the base
+axis.  No single placement reaches every configuration of the paper (their
+tips span about 1.4 m x 1.9 m); ``velcro_eval.placement`` fits one per
+configuration, and the demo passes it to every node.  Collisions with the
+surface are not modelled.
 """
 
 from __future__ import annotations
@@ -37,12 +47,13 @@ class GeometryConfig:
 
     base_frame: str = param('base_link', 'frame of the arm base; plane_origin/plane_rpy are in it')
     tool_frame: str = param('tool0', 'flange frame the F/T sensor and gripper are mounted on')
+    plane_frame: str = param('strap_plane', 'frame_id of the strap plane in estimates and results')
     tool_offset: Tuple[float, float, float] = param(
         (0.0, 0.0, 0.0), 'gripped strap end in tool_frame [m]')
     plane_origin: Tuple[float, float, float] = param(
-        (0.0, 0.4, 0.2), 'origin of the strap plane frame in base_frame [m]')
+        (-0.62424, 0.280362, 0.0), 'origin of the strap plane frame in base_frame [m]')
     plane_rpy: Tuple[float, float, float] = param(
-        (math.pi / 2, 0.0, 0.0), 'orientation of the strap plane frame in base_frame '
+        (0.0, 0.0, -0.087266), 'orientation of the strap plane frame in base_frame '
         '(roll, pitch, yaw) [rad]')
     joints: Tuple[str, ...] = param(UR_JOINTS, 'arm joint names, in command order')
     urdf_path: str = param('', "arm URDF file; empty: example-robot-data's UR5")
@@ -59,8 +70,8 @@ class GeometryConfig:
             raise ValueError(f'joints must be distinct names, got {self.joints!r}')
         if self.force_sign not in (1.0, -1.0):
             raise ValueError(f'force_sign must be +1 or -1, got {self.force_sign!r}')
-        if not self.base_frame or not self.tool_frame:
-            raise ValueError('base_frame and tool_frame must be non-empty')
+        if not self.base_frame or not self.tool_frame or not self.plane_frame:
+            raise ValueError('base_frame, tool_frame and plane_frame must be non-empty')
         if not (math.isfinite(self.initial_peeled) and 0.005 <= self.initial_peeled <= 2.0):
             raise ValueError(
                 f'initial_peeled must be in [0.005, 2] m, got {self.initial_peeled!r}')

@@ -1,0 +1,238 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The tautness force loop node: serves ExecutePrimitive and commands joint positions.
+
+Subscribes ``/force_torque_sensor_broadcaster/wrench`` and ``/joint_states``
+(sensor QoS), publishes ``/forward_position_controller/commands``
+(Float64MultiArray in ``joints`` order, as ros2_control's forward command
+controller takes them) and ``/velcro/wrench_bias`` (the tare, transient
+local), and serves ``/velcro/execute_primitive``.  A timer at
+``control_rate`` steps :class:`velcro_controller.force_loop.ForceLoop` with the
+newest samples; everything else is message conversion.  With
+``tare_service`` set (the UR driver's ``/io_and_status_controller/zero_ftsensor``)
+a PRETENSION tares through the driver instead of averaging.
+"""
+
+from geometry_msgs.msg import WrenchStamped
+import rclpy
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import (
+    qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
+from rclpy.task import Future
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+from velcro_controller.force_loop import (
+    ForceLoop, ForceLoopConfig, Goal, JointSample, PRETENSION, Result, WrenchSample)
+from velcro_estimator.arm_kinematics import ArmModel
+from velcro_estimator.geometry import GeometryConfig
+from velcro_estimator.ros_params import declare_config
+from velcro_msgs.action import ExecutePrimitive
+
+LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
+                     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+FEEDBACK_PERIOD = 0.1   # s
+
+
+def goal_from_msg(msg) -> Goal:
+    """Return the core goal of an ``ExecutePrimitive`` goal message."""
+    p = msg.primitive
+    return Goal(type=int(p.type), alpha=float(p.alpha), distance=float(p.distance),
+                delta_phi=float(p.delta_phi), hinge=(float(msg.hinge_x), float(msg.hinge_y)),
+                max_force=float(msg.max_force))
+
+
+class ForceLoopNode(Node):
+    """
+    Thin adapter around :class:`ForceLoop` (see the module docstring).
+
+    Everything runs in one thread (a single-threaded executor): the control
+    timer, the inputs and the action server, whose execute callback is a
+    coroutine awaiting the result the timer produces.
+    """
+
+    def __init__(self) -> None:
+        super().__init__('velcro_force_loop')
+        self.geometry = declare_config(self, GeometryConfig)
+        self.config = declare_config(self, ForceLoopConfig, self._config_changed)
+        self.arm = ArmModel(self.geometry)
+        self.loop = ForceLoop(self.config, self.arm)
+        self.reported = dict(self.loop.dropped)
+        self.wrench = None
+        self.joints = None
+        self.active = None            # (goal_handle, Future of the Result) while running
+        self.feedback_time = 0.0
+        self.bias_published = False
+        self.command_pub = self.create_publisher(
+            Float64MultiArray, '/forward_position_controller/commands', RELIABLE)
+        self.bias_pub = self.create_publisher(WrenchStamped, '/velcro/wrench_bias', LATCHED)
+        self.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
+                                 self._on_wrench, qos_profile_sensor_data)
+        self.create_subscription(JointState, '/joint_states', self._on_joints,
+                                 qos_profile_sensor_data)
+        self.tare_client = (self.create_client(Trigger, self.config.tare_service)
+                            if self.config.tare_service else None)
+        self.create_timer(1.0 / self.config.control_rate, self._cycle)
+        self.server = ActionServer(
+            self, ExecutePrimitive, '/velcro/execute_primitive',
+            execute_callback=self._execute, goal_callback=self._accept,
+            cancel_callback=lambda _: CancelResponse.ACCEPT)
+        self.get_logger().info(f'force loop at {self.config.control_rate:.0f} Hz; tare: '
+                               f'{self.config.tare_service or "averaging while slack"}')
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _config_changed(self, config: ForceLoopConfig) -> None:
+        if self.loop.busy or self.active is not None:
+            raise ValueError('parameters cannot change while a primitive runs')
+        if config.control_rate != self.config.control_rate:
+            raise ValueError('control_rate applies at start-up only')
+        bias = (self.loop.bias_force, self.loop.bias_torque, self.loop.bias_frame)
+        ready = self.loop.bias_ready
+        self.config = config
+        self.loop = ForceLoop(config, self.arm)
+        if ready:
+            self.loop.set_bias(*bias)
+
+    # -- inputs and the control cycle ------------------------------------------------------
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        f, t = msg.wrench.force, msg.wrench.torque
+        self.wrench = WrenchSample(self._now(), msg.header.frame_id, (f.x, f.y, f.z),
+                                   (t.x, t.y, t.z))
+
+    def _on_joints(self, msg: JointState) -> None:
+        self.joints = JointSample(self._now(), list(msg.name), list(msg.position))
+
+    def _cycle(self) -> None:
+        wrench, self.wrench = self.wrench, None
+        joints, self.joints = self.joints, None
+        now = self._now()
+        if self.active is not None and self.active[0].is_cancel_requested and self.loop.busy:
+            self._complete(self.loop.cancel())
+        out = self.loop.cycle(now, wrench, joints)
+        if out.q_command is not None and (self.loop.busy or out.result is not None):
+            self.command_pub.publish(Float64MultiArray(data=[float(v) for v in out.q_command]))
+        if self.loop.bias_ready and not self.bias_published:
+            self._publish_bias()
+        if out.feedback is not None and self.active is not None \
+                and now - self.feedback_time > FEEDBACK_PERIOD:
+            self.feedback_time = now
+            self._send_feedback(self.active[0], out.feedback)
+        if out.result is not None:
+            self._complete(out.result)
+        if self.loop.dropped != self.reported:
+            self.reported = dict(self.loop.dropped)
+            self.get_logger().warn(f'dropped invalid samples so far: {self.reported}')
+
+    def _complete(self, result) -> None:
+        if result is not None and self.active is not None and not self.active[1].done():
+            self.active[1].set_result(result)
+
+    def _publish_bias(self) -> None:
+        msg = WrenchStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.loop.bias_frame or self.geometry.tool_frame
+        f, t = self.loop.bias_force, self.loop.bias_torque
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in f)
+        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in t)
+        self.bias_pub.publish(msg)
+        self.bias_published = True
+
+    # -- the action server -----------------------------------------------------------------
+    def _accept(self, msg) -> GoalResponse:
+        why = goal_from_msg(msg).validate()
+        if why is None and (self.loop.busy or self.active is not None):
+            why = 'busy'
+        if why is not None:
+            self.get_logger().error(f'ExecutePrimitive goal rejected: {why}')
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    async def _execute(self, goal_handle) -> ExecutePrimitive.Result:
+        goal = goal_from_msg(goal_handle.request)
+        done = Future()
+        self.active = (goal_handle, done)
+        try:
+            tare = goal.type == PRETENSION and self.tare_client is None
+            if goal.type == PRETENSION:
+                self.bias_published = False
+                if self.tare_client is not None:
+                    if not await self._tare_with_driver():
+                        return self._finish(goal_handle, Result(False, 'tare_failed'))
+                    self.loop.set_bias((0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                       self.geometry.tool_frame)
+            early = self.loop.start(goal, self._now(), tare=tare)
+            if early is not None:
+                return self._finish(goal_handle, early)
+            return self._finish(goal_handle, await done)
+        finally:
+            self.active = None
+
+    async def _tare_with_driver(self) -> bool:
+        if not self.tare_client.service_is_ready():
+            self.get_logger().error(f'tare service {self.config.tare_service} is not available')
+            return False
+        response = await self.tare_client.call_async(Trigger.Request())
+        if not response.success:
+            self.get_logger().error(f'tare service refused: {response.message}')
+        return bool(response.success)
+
+    def _send_feedback(self, goal_handle, fb) -> None:
+        msg = ExecutePrimitive.Feedback()
+        msg.tip.header.frame_id = self.geometry.plane_frame
+        msg.tip.header.stamp = self.get_clock().now().to_msg()
+        msg.tip.point.x, msg.tip.point.y = float(fb.tip[0]), float(fb.tip[1])
+        msg.tension, msg.progress = float(fb.tension), float(fb.progress)
+        goal_handle.publish_feedback(msg)
+
+    def _finish(self, goal_handle, result: Result) -> ExecutePrimitive.Result:
+        msg = ExecutePrimitive.Result()
+        msg.success, msg.reason, msg.detached = result.success, result.reason, result.detached
+        stamp = self.get_clock().now().to_msg()
+        for header in (msg.tip.header, msg.wrench.header):
+            header.stamp, header.frame_id = stamp, self.geometry.plane_frame
+        msg.tip.point.x, msg.tip.point.y = float(result.tip[0]), float(result.tip[1])
+        force, torque = msg.wrench.wrench.force, msg.wrench.wrench.torque
+        force.x, force.y, force.z = (float(v) for v in result.force)
+        torque.x, torque.y, torque.z = (float(v) for v in result.torque)
+        msg.beta, msg.tension, msg.taut = float(result.beta), float(result.tension), result.taut
+        msg.max_tension = float(result.max_tension)
+        msg.taut_fraction = float(result.taut_fraction)
+        if result.reason == 'canceled':
+            goal_handle.canceled()
+        elif result.success:
+            goal_handle.succeed()
+        else:
+            goal_handle.abort()
+        report = (f'primitive type {goal_handle.request.primitive.type} ended: '
+                  f'{result.reason or ("detached" if result.detached else "ok")}, tension '
+                  f'{result.tension:.2f} N (max {result.max_tension:.2f}), taut '
+                  f'{100 * result.taut_fraction:.1f} % of cycles')
+        if result.success:
+            self.get_logger().info(report)
+        else:
+            self.get_logger().warn(report)
+        return msg
+
+
+def main(args=None) -> None:
+    """Run the force loop node."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ForceLoopNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
