@@ -7,6 +7,7 @@ velcro_force_loop:
     target_tension: 1.0                  # regulated tension in rotations and pretension (below the peel force) [N]
     max_tension: 30.0                    # abort above this tension (goal max_force = 0) [N]
     lowpass_cutoff: 20.0                 # cutoff of the tension low-pass [Hz]
+    direction_cutoff: 2.0                # cutoff of the strap-direction low-pass the regulation moves along [Hz]
     tare_samples: 100                    # wrench samples averaged into the bias
     tare_service: ''                     # std_srvs/Trigger tare service of the driver (e.g. /io_and_status_controller/zero_ftsensor); empty: average
     stale_timeout: 0.05                  # input older than this stops the primitive [s]
@@ -14,6 +15,7 @@ velcro_force_loop:
     path_acceleration: 0.5               # tangential tip acceleration limit [m/s^2]
     path_jerk: 5.0                       # tangential tip jerk limit [m/s^3]
     pretension_speed: 0.01               # tip speed while pulling until taut [m/s]
+    pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]
     pretension_travel: 0.1               # travel limit of a pretension (goal distance 0) [m]
     retension_travel: 0.05               # travel limit of the pull after a slack peel [m]
     strap_ea: 400.0                      # strap axial stiffness EA for the gain schedule [N]
@@ -22,6 +24,7 @@ velcro_force_loop:
     regulation_rate: 0.02                # largest offset rate [m/s]
     regulation_max_offset: 0.03          # largest |offset| from the nominal tip [m]
     relax_tolerance: 0.5                 # a rotation starts once the tension is within this above the target [N]
+    relax_rate: 0.005                    # offset rate limit while relaxing (no overshoot into slack) [m/s]
     relax_timeout: 0.5                   # longest wait for that relaxation before rotating anyway [s]
     relief_distance: 0.005               # move towards the hinge after a force-limit stop [m]
     joint_velocity_limit: 1.0            # joint command velocity limit [rad/s]

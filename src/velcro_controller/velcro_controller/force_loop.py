@@ -73,6 +73,8 @@ class ForceLoopConfig:
                                low=0.5, high=500.0)
     lowpass_cutoff: float = param(20.0, 'cutoff of the tension low-pass [Hz]', low=0.5,
                                   high=500.0)
+    direction_cutoff: float = param(2.0, 'cutoff of the strap-direction low-pass the '
+                                    'regulation moves along [Hz]', low=0.05, high=500.0)
     tare_samples: int = param(100, 'wrench samples averaged into the bias', low=1, high=100000)
     tare_service: str = param('', 'std_srvs/Trigger tare service of the driver (e.g. '
                               '/io_and_status_controller/zero_ftsensor); empty: average')
@@ -85,6 +87,9 @@ class ForceLoopConfig:
     path_jerk: float = param(5.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.01, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
+    pretension_hold: float = param(0.02, 'the pretension ends once the tension has stayed at '
+                                   'the target this long (not on one noisy sample) [s]',
+                                   low=0.0, high=1.0)
     pretension_travel: float = param(0.1, 'travel limit of a pretension (goal distance 0) [m]',
                                      low=1e-3, high=1.0)
     retension_travel: float = param(0.05, 'travel limit of the pull after a slack peel [m]',
@@ -101,6 +106,9 @@ class ForceLoopConfig:
     relax_tolerance: float = param(0.5, 'a rotation starts once the tension is within this '
                                    'above the target (after a peel it is at the peel force) '
                                    '[N]', low=0.01, high=20.0)
+    relax_rate: float = param(0.005, 'offset rate limit while relaxing: slow enough that the '
+                              'lagging tension does not overshoot into slack [m/s]',
+                              low=1e-4, high=0.5)
     relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
                                  'anyway [s]', low=0.0, high=10.0)
     relief_distance: float = param(0.005, 'move towards the hinge after a force-limit stop [m]',
@@ -306,6 +314,7 @@ class ForceLoop:
         self._tare_count = 0
         self._pending: Optional[Result] = None
         self._relaxing = False
+        self._above = 0
         self._last_good_direction: Optional[np.ndarray] = None
 
     def start(self, goal: Goal, now: float, tare: bool = True) -> Optional[Result]:
@@ -447,9 +456,23 @@ class ForceLoop:
 
     def _out_direction(self, force: Optional[np.ndarray], tension: float,
                        tip: np.ndarray) -> np.ndarray:
-        """Return the unit vector hinge -> tip: from the force when taut, else the last."""
+        """
+        Return the unit vector hinge -> tip: the measured force's, low-passed, when taut.
+
+        The regulation offset (millimetres) moves along this direction, so its
+        noise would shake the command; the strap turns slowly, so a low cutoff
+        (``direction_cutoff``) costs no tracking.
+        """
         if force is not None and tension > self.config.tension_threshold:
-            self._last_good_direction = -force / tension
+            measured = -force / tension
+            last = self._last_good_direction
+            if last is None:
+                self._last_good_direction = measured
+            else:
+                a = 1.0 - math.exp(-2.0 * math.pi * self.config.direction_cutoff
+                                   * self.config.dt)
+                blended = last + a * (measured - last)
+                self._last_good_direction = blended / max(np.linalg.norm(blended), 1e-12)
         if self._last_good_direction is not None:
             return self._last_good_direction
         goal = self._goal
@@ -529,7 +552,8 @@ class ForceLoop:
 
     def _pretension_cycle(self, now: float, t: float, tension: float) -> CycleOutput:
         cfg = self.config
-        if tension >= cfg.target_tension:
+        self._above = self._above + 1 if tension >= cfg.target_tension else 0
+        if self._above * cfg.dt >= cfg.pretension_hold:
             return CycleOutput(self._hold(), self._finish(True, ''), None)
         # Slow down as the tension nears the target: the measured tension lags the pull.
         speed = cfg.pretension_speed * min(max(1.0 - tension / cfg.target_tension, 0.1), 1.0)
@@ -562,7 +586,8 @@ class ForceLoop:
             # at the start point, or it would peel as the peel angle changes.
             if tension <= cfg.target_tension + cfg.relax_tolerance or t > cfg.relax_timeout:
                 self._relaxing = False
-                self._t0, t = now, 0.0
+                self._t0 = now
+            t = 0.0                        # the rotation's clock starts after the relaxation
         nominal, progress = self._traj.at(t)
         out = self._out_direction(force, tension, nominal)
         # Gain schedule on k = EA / r, r the nominal distance to the hinge.
@@ -585,7 +610,8 @@ class ForceLoop:
         if goal.type == PEELING:
             # Peel: only pull out to keep it taut; never push back against the peel force.
             rate = max(rate, 0.0)
-        rate = min(max(rate, -cfg.regulation_rate), cfg.regulation_rate)
+        limit = cfg.relax_rate if self._relaxing else cfg.regulation_rate
+        rate = min(max(rate, -limit), limit)
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)
         q = self._command_tip(nominal + self._offset * out)
