@@ -80,8 +80,11 @@ class ForceLoopConfig:
                               '/io_and_status_controller/zero_ftsensor); empty: average')
     stale_timeout: float = param(0.05, 'input older than this stops the primitive [s]',
                                  low=0.001, high=5.0)
-    path_velocity: float = param(0.05, 'tangential tip velocity limit [m/s]', low=1e-4,
+    path_velocity: float = param(0.1, 'tangential tip velocity limit [m/s]', low=1e-4,
                                  high=1.0)
+    rotation_rate: float = param(0.5, 'angular rate limit of a rotation about the hinge '
+                                 '(the tautness loop tracks hinge error x rate) [rad/s]',
+                                 low=0.01, high=10.0)
     path_acceleration: float = param(0.5, 'tangential tip acceleration limit [m/s^2]',
                                      low=1e-3, high=20.0)
     path_jerk: float = param(5.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
@@ -111,6 +114,9 @@ class ForceLoopConfig:
                               low=1e-4, high=0.5)
     relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
                                  'anyway [s]', low=0.0, high=10.0)
+    settle_timeout: float = param(0.2, 'longest wait after the trajectory for the joint '
+                                  'command to catch up before the primitive ends [s]',
+                                  low=0.0, high=10.0)
     relief_distance: float = param(0.005, 'move towards the hinge after a force-limit stop [m]',
                                    low=0.0, high=0.05)
     joint_velocity_limit: float = param(1.0, 'joint command velocity limit [rad/s]',
@@ -351,7 +357,13 @@ class ForceLoop:
             if goal.type == PEELING:
                 traj = TipTrajectory.line(tip, goal.alpha, goal.distance, self.limits)
             elif goal.type == NON_PEELING:
-                traj = TipTrajectory.arc(tip, goal.hinge, goal.delta_phi, self.limits)
+                # The radius error of turning about a wrong hinge grows at (hinge
+                # error) x (angular rate): bound the rate, not only the tip speed.
+                radius = float(np.linalg.norm(tip - np.asarray(goal.hinge)))
+                limits = PathLimits(min(self.config.path_velocity,
+                                        self.config.rotation_rate * radius),
+                                    self.config.path_acceleration, self.config.path_jerk)
+                traj = TipTrajectory.arc(tip, goal.hinge, goal.delta_phi, limits)
             else:
                 travel = goal.distance or self.config.pretension_travel
                 traj = TipTrajectory.line(tip, goal.alpha, travel, self.limits)
@@ -627,7 +639,7 @@ class ForceLoop:
                 self._travel = 0.0
                 self.state = RETENSIONING
                 return CycleOutput(q, None, self._feedback(1.0, tension))
-            if self._settled():
+            if self._settled() or t > self._traj.duration + cfg.settle_timeout:
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
 
