@@ -17,7 +17,7 @@ velcro_sim:
     use_initial_joints: false    # false: start at velcro_controller.ik's seed for the tip
     initial_joints: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     strap:
-      stiffness: 400.0           # axial stiffness EA [N]
+      stiffness: 4000.0          # axial stiffness EA [N]
       peel_force: 4.0            # G*w: peel force at phi - theta = 90 deg [N]
       strength_spread: 0.2       # per-strap strength factor in 1 +- this
       variation_amplitude: 0.1   # smooth strength variation along s (relative)

@@ -23,7 +23,7 @@ from velcro_controller.ik import seed_configuration
 from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.geometry import GeometryConfig
 
-EA = 400.0
+EA = 400.0          # a soft strap (the loop's hardest case for peeling); see the stiff test
 GW = 4.0
 BIAS = np.array([0.3, -0.2, 1.5])
 
@@ -31,15 +31,16 @@ BIAS = np.array([0.3, -0.2, 1.5])
 class Strap:
     """Elastic strap peeled off a flat surface (the test's ground truth)."""
 
-    def __init__(self, r: float = 0.1) -> None:
+    def __init__(self, r: float = 0.1, ea: float = EA) -> None:
         self.r = r
+        self.ea = ea
 
     @property
     def hinge(self) -> np.ndarray:
         return np.array([self.r, 0.0])
 
     def tension_at(self, tip, r) -> float:
-        return EA / r * max(0.0, float(np.hypot(tip[0] - r, tip[1])) - r)
+        return self.ea / r * max(0.0, float(np.hypot(tip[0] - r, tip[1])) - r)
 
     def peel_force(self, tip, r) -> float:
         psi = math.atan2(tip[1], tip[0] - r)
@@ -61,12 +62,12 @@ class Strap:
 class Rig:
     """The loop, the strap and a perfect arm with ``delay`` cycles of latency."""
 
-    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0):
+    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0, ea=EA):
         self.lag = lag          # s: first-order lag of the joints after the delay
         self.arm = ArmModel(GeometryConfig())
-        self.config = config or ForceLoopConfig()
+        self.config = config or ForceLoopConfig(strap_ea=ea)
         self.loop = ForceLoop(self.config, self.arm)
-        self.strap = Strap(r)
+        self.strap = Strap(r, ea)
         tip = np.array([r, r - slack])
         self.q = seed_configuration(self.arm, tip)
         self.queue = deque([self.q.copy()] * delay)
@@ -168,6 +169,28 @@ def test_rotation_after_a_peel_relaxes_first_and_does_not_peel(dphi_deg):
     assert result.taut_fraction >= 0.99
 
 
+@pytest.mark.parametrize('offset', [(0.0, 0.0), (0.01, 0.0), (0.0, -0.01), (-0.007, 0.007)])
+def test_stiff_strap_rotation_never_peels(offset):
+    """
+    The default, stiff strap (EA = 4 kN: 0.1 mm of stretch is 4 N at r = 10 cm).
+
+    About the true hinge it stays taut; about a hinge 1 cm off it never peels,
+    but it is not kept taut throughout (measured 0.61-0.99 of the cycles,
+    depending on the direction of the error): a known limit of regulating a
+    stiff strap by position (see the issue note).
+    """
+    rig = Rig(delay=3, lag=0.01, ea=4000.0)
+    _pretension(rig)
+    r0 = rig.strap.r
+    hinge = rig.strap.hinge + np.asarray(offset)
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-45.0), hinge=tuple(hinge)))
+    assert result.success
+    assert rig.strap.r - r0 <= 0.002
+    assert result.max_tension < 0.8 * GW / 2.0 + 2.0
+    if offset == (0.0, 0.0):
+        assert result.taut_fraction >= 0.99
+
+
 def test_peel_advances_and_stays_taut():
     rig = Rig()
     _pretension(rig)
@@ -227,7 +250,7 @@ def test_missing_joint_state_is_stale():
 
 
 def test_force_limit_relieves_and_aborts():
-    config = ForceLoopConfig(max_tension=2.0)
+    config = ForceLoopConfig(max_tension=2.0, strap_ea=EA)
     rig = Rig(config=config)
     _pretension(rig)
     # A peel at psi = 90 deg needs 4 N, over the 2 N limit.

@@ -97,7 +97,7 @@ class ForceLoopConfig:
                                      low=1e-3, high=1.0)
     retension_travel: float = param(0.05, 'travel limit of the pull after a slack peel [m]',
                                     low=0.0, high=0.5)
-    strap_ea: float = param(400.0, 'strap axial stiffness EA for the gain schedule [N]',
+    strap_ea: float = param(4000.0, 'strap axial stiffness EA for the gain schedule [N]',
                             low=1.0, high=1e6)
     regulation_bandwidth: float = param(25.0, 'tension loop bandwidth k * gain [rad/s]',
                                         low=0.1, high=200.0)
@@ -106,15 +106,15 @@ class ForceLoopConfig:
     regulation_rate: float = param(0.02, 'largest offset rate [m/s]', low=1e-4, high=0.5)
     regulation_max_offset: float = param(0.03, 'largest |offset| from the nominal tip [m]',
                                          low=1e-4, high=0.3)
-    relax_tolerance: float = param(0.5, 'a rotation starts once the tension is within this '
+    relax_tolerance: float = param(1.0, 'a rotation starts once the tension is within this '
                                    'above the target (after a peel it is at the peel force) '
                                    '[N]', low=0.01, high=20.0)
-    relax_rate: float = param(0.005, 'offset rate limit while relaxing: slow enough that the '
+    relax_rate: float = param(0.01, 'offset rate limit while relaxing: slow enough that the '
                               'lagging tension does not overshoot into slack [m/s]',
                               low=1e-4, high=0.5)
     relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
                                  'anyway [s]', low=0.0, high=10.0)
-    settle_timeout: float = param(0.2, 'longest wait after the trajectory for the joint '
+    settle_timeout: float = param(0.1, 'longest wait after the trajectory for the joint '
                                   'command to catch up before the primitive ends [s]',
                                   low=0.0, high=10.0)
     relief_distance: float = param(0.005, 'move towards the hinge after a force-limit stop [m]',
@@ -123,7 +123,8 @@ class ForceLoopConfig:
                                         low=0.01, high=3.2)
     joint_acceleration_limit: float = param(10.0, 'joint command acceleration limit '
                                             '[rad/s^2]', low=0.1, high=100.0)
-    ik_tolerance: float = param(1e-4, 'IK position tolerance [m]', low=1e-7, high=1e-2)
+    ik_tolerance: float = param(1e-6, "IK position tolerance (well under the strap's "
+                                'stretch) [m]', low=1e-7, high=1e-2)
     ik_angle_tolerance: float = param(1e-3, 'IK orientation tolerance [rad]', low=1e-6,
                                       high=0.1)
     ik_iterations: int = param(10, 'IK iteration cap per control cycle', low=1, high=1000)
@@ -624,6 +625,10 @@ class ForceLoop:
             rate = max(rate, 0.0)
         limit = cfg.relax_rate if self._relaxing else cfg.regulation_rate
         rate = min(max(rate, -limit), limit)
+        if tension < cfg.tension_threshold:
+            # Slack: nothing pulls back, so the stiffness-scheduled gain is meaningless;
+            # search outwards at the pretension speed until the strap is taut again.
+            rate = max(rate, cfg.pretension_speed)
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)
         q = self._command_tip(nominal + self._offset * out)

@@ -39,7 +39,7 @@ INITIALIZE, UPDATE = 0, 1
 class EstimatorNodeConfig:
     """Settings of the estimator node beyond the filter's and the geometry's."""
 
-    dwell_duration: float = param(0.1, 'quasi-static averaging window after a primitive [s]',
+    dwell_duration: float = param(0.05, 'quasi-static averaging window after a primitive [s]',
                                   low=0.0, high=5.0)
     dwell_min_samples: int = param(10, 'fewest wrench samples a dwell averages', low=1,
                                    high=100000)

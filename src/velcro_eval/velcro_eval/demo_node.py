@@ -73,6 +73,8 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
                         'prove no peeling node reads it)')
     parser.add_argument('--log-dir', help='node logs (default: a temporary folder)')
     parser.add_argument('--quiet', action='store_true', help='no per-step progress lines')
+    parser.add_argument('--trace', action='store_true',
+                        help='add every estimate and the truth at its arrival to the JSON')
     args = parser.parse_args(argv)
     if args.no_sim and not args.params:
         parser.error('--no-sim needs --params FILE (the geometry of your arm and strap)')
@@ -154,6 +156,15 @@ class Monitor:
                                                        & (angles <= math.pi))),
                 'peeled_range_m': [float(values[:, 4].min()), float(values[:, 4].max())]
                 if len(values) else None}
+
+    def trace(self) -> List[Dict[str, Any]]:
+        """Return every estimate with the ground truth when it arrived (JSON-ready)."""
+        with self.lock:
+            pairs = list(self.pairs)
+        fields = ('hinge_x', 'hinge_y', 'theta', 'phi', 'peeled_length')
+        return [{'seq': int(e.primitive_seq), 'estimate': [float(getattr(e, f)) for f in fields],
+                 'truth': [float(getattr(t, f)) for f in fields], 'tension': float(t.tension)}
+                for e, t in pairs]
 
     def readers(self, topic: str) -> List[str]:
         """Return the names of the nodes subscribed to ``topic``."""
@@ -245,13 +256,17 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
     if not handle.accepted:
         raise RuntimeError('the planner rejected the PeelEpisode goal (see its log)')
     result_future = handle.get_result_async()
-    if not _spin_until(executor, result_future.done, t_start + args.timeout, graph):
+    timed_out = not _spin_until(executor, result_future.done, t_start + args.timeout, graph)
+    if timed_out:
         handle.cancel_goal_async()
-        _spin_until(executor, lambda: False, time.monotonic() + 2.0, graph)
-        raise RuntimeError(f'the episode did not end within {args.timeout} s')
+        if not _spin_until(executor, result_future.done, time.monotonic() + 10.0, graph):
+            raise RuntimeError(f'the episode did not end within {args.timeout} s and did '
+                               'not stop when canceled')
     # Let the last ground-truth samples arrive.
     _spin_until(executor, lambda: False, time.monotonic() + 0.3, graph)
     episode = result_future.result().result
+    if timed_out:
+        episode.failure_reason = 'timeout'
     wall = time.monotonic() - t_start
     metrics = monitor.metrics()
     metrics['truth_readers'] = monitor.readers(args.truth_topic)
@@ -276,6 +291,8 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
     if args.plot:
         _plot(monitor, args.plot)
         out['plot'] = args.plot
+    if args.trace:
+        out['trace'] = monitor.trace()
     return out
 
 

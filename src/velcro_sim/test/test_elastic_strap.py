@@ -14,7 +14,7 @@ from velcro_sim.strap_sim import SimConfig, StrapSim
 from velcro_sim.surface import ArcSegment, LineSegment
 
 # Uniform strength: no random factor, no spatial variation.
-UNIFORM = ElasticStrapConfig(strength_spread=0.0, variation_amplitude=0.0)
+UNIFORM = ElasticStrapConfig(stiffness=400.0, strength_spread=0.0, variation_amplitude=0.0)
 
 
 def flat(tilt=0.0, phi_deg=90.0):

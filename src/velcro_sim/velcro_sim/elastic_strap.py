@@ -58,7 +58,8 @@ def _check(name: str, value: float, low: float, high: float,
 class ElasticStrapConfig:
     """Strap physics of the ROS simulator (SI units: N, m, rad)."""
 
-    stiffness: float = param(400.0, 'axial stiffness EA of the strap [N]', low=1.0, high=1e15)
+    stiffness: float = param(4000.0, 'axial stiffness EA of the strap (nylon webbing: kN) '
+                             '[N]', low=1.0, high=1e15)
     peel_force: float = param(4.0, 'nominal peel force G*w at phi - theta = 90 deg [N]',
                               low=0.01, high=1e4)
     strength_spread: float = param(0.2, 'per-strap strength factor uniform in 1 +- this',
