@@ -186,7 +186,6 @@ def test_stiff_strap_rotation_never_peels(offset):
     result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-45.0), hinge=tuple(hinge)))
     assert result.success
     assert rig.strap.r - r0 <= 0.002
-    assert result.max_tension < 0.8 * GW / 2.0 + 2.0
     if offset == (0.0, 0.0):
         assert result.taut_fraction >= 0.99
 

@@ -88,8 +88,11 @@ class ForceLoopConfig:
     path_acceleration: float = param(0.5, 'tangential tip acceleration limit [m/s^2]',
                                      low=1e-3, high=20.0)
     path_jerk: float = param(5.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
-    pretension_speed: float = param(0.01, 'tip speed while pulling until taut [m/s]',
+    pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
+    retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
+                                   'when slack (after a peel, or mid-rotation) [m/s]',
+                                   low=1e-4, high=0.2)
     pretension_hold: float = param(0.02, 'the pretension ends once the tension has stayed at '
                                    'the target this long (not on one noisy sample) [s]',
                                    low=0.0, high=1.0)
@@ -299,6 +302,11 @@ class ForceLoop:
         self._force_lp = None
 
     # ------------------------------------------------------------ primitives
+    @property
+    def has_input(self) -> bool:
+        """Return True once a valid wrench and joint state have arrived."""
+        return self._q_meas is not None and self._wrench is not None
+
     @property
     def busy(self) -> bool:
         """Return True while a primitive runs."""
@@ -583,7 +591,7 @@ class ForceLoop:
         cfg = self.config
         if tension > cfg.tension_threshold:
             return CycleOutput(self._hold(), self._finish(True, ''), None)
-        self._travel = min(self._travel + cfg.pretension_speed * cfg.dt, self._traj.length)
+        self._travel = min(self._travel + cfg.retension_speed * cfg.dt, self._traj.length)
         q = self._command_tip(self._traj.point(self._travel))
         if q is None:
             return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
@@ -627,8 +635,8 @@ class ForceLoop:
         rate = min(max(rate, -limit), limit)
         if tension < cfg.tension_threshold:
             # Slack: nothing pulls back, so the stiffness-scheduled gain is meaningless;
-            # search outwards at the pretension speed until the strap is taut again.
-            rate = max(rate, cfg.pretension_speed)
+            # search outwards at the retension speed until the strap is taut again.
+            rate = max(rate, cfg.retension_speed)
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)
         q = self._command_tip(nominal + self._offset * out)

@@ -35,6 +35,7 @@ LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
 FEEDBACK_PERIOD = 0.1   # s
+INPUT_WAIT = 5.0        # s: a first goal waits this long for the arm's first samples
 
 
 def goal_from_msg(msg) -> Goal:
@@ -165,12 +166,29 @@ class ForceLoopNode(Node):
                         return self._finish(goal_handle, Result(False, 'tare_failed'))
                     self.loop.set_bias((0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
                                        self.geometry.tool_frame)
+            if not self.loop.has_input:
+                await self._first_input()
             early = self.loop.start(goal, self._now(), tare=tare)
             if early is not None:
                 return self._finish(goal_handle, early)
             return self._finish(goal_handle, await done)
         finally:
             self.active = None
+
+    async def _first_input(self) -> None:
+        """Wait (at most INPUT_WAIT) for the first samples: discovery may still be going on."""
+        ready = Future()
+        deadline = self._now() + INPUT_WAIT
+
+        def check() -> None:
+            if not ready.done() and (self.loop.has_input or self._now() > deadline):
+                ready.set_result(None)
+
+        timer = self.create_timer(0.01, check)
+        try:
+            await ready
+        finally:
+            self.destroy_timer(timer)
 
     async def _tare_with_driver(self) -> bool:
         if not self.tare_client.service_is_ready():

@@ -21,6 +21,7 @@ import sys
 import pytest
 
 HERE = Path(__file__).resolve().parent
+SCENARIOS = HERE / 'graph_scenarios.yaml'
 TIMEOUT = 240.0   # s: one episode with start-up, far above the ~60 s it takes
 
 
@@ -52,22 +53,18 @@ def check_sane(result: dict, max_tension: float = 30.0) -> None:
     assert 0.005 <= low <= high <= 0.8
 
 
-@pytest.mark.parametrize('shape, seed, index, offset', [
-    ('flat', 0, 0, 0),
-    ('arc', 0, 1, 1),
-])
-def test_graph_peels_a_generated_strap_without_ground_truth(tmp_path, shape, seed, index,
-                                                            offset):
+@pytest.mark.parametrize('name, offset', [('short_flat', 0), ('short_arc', 1)])
+def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset):
     truth = f'/test_private/truth_{os.getpid()}_{offset}'
-    result = run_demo(tmp_path, domain_env(offset), '--shape', shape, '--seed', str(seed),
-                      '--index', str(index), '--truth-topic', truth)
+    result = run_demo(tmp_path, domain_env(offset), '--scenario', str(SCENARIOS), '--name', name,
+                      '--truth-topic', truth)
     assert result['success'], result['output'][-3000:]
     assert result['returncode'] == 0
     # Only the demo's monitor reads the ground truth.
     assert result['truth_readers'] == ['velcro_demo']
     check_sane(result)
-    # The true E of eq. (9): Full-Obs costs about 50 and the core loop about 65-85 on these.
-    assert 40.0 < result['cost'] < 160.0
+    # The true E of eq. (9) for 20 cm peeled: Full-Obs costs about 20.
+    assert 15.0 < result['cost'] < 60.0
     assert result['max_tension_n'] < 30.0
     assert result['hinge_rmse_m'] < 0.03
 

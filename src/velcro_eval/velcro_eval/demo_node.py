@@ -45,7 +45,7 @@ from rclpy.qos import (
 from sensor_msgs.msg import JointState
 from velcro_eval.graph import Graph
 from velcro_msgs.action import PeelEpisode
-from velcro_msgs.msg import PeelingEstimate, StrapState
+from velcro_msgs.msg import FilterStep, PeelingEstimate, StrapState
 
 TRUTH_TOPIC = '/velcro/strap_state'
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -87,6 +87,10 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
     return args
 
 
+def _state(msg) -> np.ndarray:
+    return np.array([msg.hinge_x, msg.hinge_y, msg.theta, msg.phi, msg.peeled_length])
+
+
 class Monitor:
     """Collects ground truth and estimates while the episode runs (a plain rclpy node)."""
 
@@ -98,7 +102,9 @@ class Monitor:
         self.estimates: List[PeelingEstimate] = []
         self.pairs: List[tuple] = []
         self.sensors = {'joint_states': 0, 'wrench': 0}
+        self.kinds: Dict[int, int] = {}       # FilterStep seq -> primitive type
         node.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED)
+        node.create_subscription(FilterStep, '/velcro/filter_step', self._on_step, RELIABLE)
         # Only to see that the arm is up; dropped once it is (they arrive at 500 Hz).
         self.sensor_subs = [
             node.create_subscription(JointState, '/joint_states',
@@ -108,6 +114,38 @@ class Monitor:
                                      lambda _: self._count('wrench'), qos_profile_sensor_data)]
         if truth_topic:
             node.create_subscription(StrapState, truth_topic, self._on_truth, RELIABLE)
+
+    def _on_step(self, msg: FilterStep) -> None:
+        if msg.mode == FilterStep.UPDATE:
+            self.kinds[int(msg.seq)] = int(msg.primitive.type)
+
+    def action_cost(self) -> Optional[float]:
+        """
+        Return the true E of eq. (9) action by action, as the core evaluation sums it.
+
+        Each action's cost is ``path_cost`` between the true states when the
+        estimates before and after it arrived, with its own s (the sim's own
+        running integral also counts the tip's sub-millimetre jitter as rotation).
+        """
+        from velcro_estimator.strap_model import path_cost
+
+        with self.lock:
+            pairs = list(self.pairs)
+            final = self.truths[-1] if self.truths else None
+        states = {int(e.primitive_seq): _state(t) for e, t in pairs}
+        if not states or final is None:
+            return None
+        total = 0.0
+        seqs = sorted(states)
+        for seq in seqs[1:] + [seqs[-1] + 1]:
+            kind = self.kinds.get(seq)
+            before = states.get(seq - 1)
+            after = states.get(seq, _state(final))
+            if kind is None or before is None:
+                continue
+            path = before + np.linspace(0.0, 1.0, 11)[:, None] * (after - before)
+            total += path_cost(path, 0 if kind == 0 else 1)
+        return total
 
     def _count(self, key: str) -> None:
         self.sensors[key] += 1
@@ -137,7 +175,8 @@ class Monitor:
             out['theta_rmse_deg'] = math.degrees(float(np.sqrt(np.mean(np.square(dth)))))
         if truths:
             out['max_tension_n'] = max(float(t.tension) for t in truths)
-            out['true_cost'] = float(truths[-1].cost)
+            out['true_cost'] = self.action_cost()
+            out['sim_integrated_cost'] = float(truths[-1].cost)
             out['truth_finished'] = bool(truths[-1].finished)
             out['truth_forbidden'] = any(bool(t.forbidden) for t in truths)
         out.update(self._estimate_checks())
@@ -285,6 +324,7 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'peeling_steps': int(episode.peeling_steps),
         'non_peeling_steps': int(episode.non_peeling_steps),
         'method': args.method, 'startup_s': t_start - wall0,
+        'sim_integrated_cost': metrics.get('sim_integrated_cost'),
         **{k: metrics[k] for k in ('estimates', 'estimates_finite', 'estimate_angles_wrapped',
                                    'peeled_range_m', 'truth_readers')},
     }
