@@ -233,7 +233,11 @@ class ForceLoopNode(Node):
         if result.success:
             self.get_logger().info(report)
         else:
-            self.get_logger().warn(report)
+            p = goal_handle.request.primitive
+            self.get_logger().warn(
+                f'{report}; goal alpha {p.alpha:.3f} d {p.distance:.3f} dphi {p.delta_phi:.3f} '
+                f'hinge ({goal_handle.request.hinge_x:.3f}, {goal_handle.request.hinge_y:.3f}),'
+                f' tip ({result.tip[0]:.3f}, {result.tip[1]:.3f})')
         return msg
 
 

@@ -48,6 +48,7 @@ from velcro_msgs.action import PeelEpisode
 from velcro_msgs.msg import FilterStep, PeelingEstimate, StrapState
 
 TRUTH_TOPIC = '/velcro/strap_state'
+SIM_STALE_TIMEOUT = 0.2   # s: the force loop's stale-input limit against the simulated arm
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
@@ -232,6 +233,11 @@ def _placement(args, log_dir: Path) -> List[Path]:
               file=sys.stderr)
     path = log_dir / 'placement.yaml'
     placement_params_file(path, origin, rpy)
+    with open(path, 'a', encoding='utf-8') as stream:
+        # The Python sim on a small machine can stall for longer than a real driver
+        # (50 ms); the force loop still stops on a stall of this length.
+        stream.write(f'velcro_force_loop:\n  ros__parameters:\n'
+                     f'    stale_timeout: {SIM_STALE_TIMEOUT}\n')
     return [path]
 
 

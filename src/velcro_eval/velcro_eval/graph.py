@@ -20,12 +20,13 @@ import sys
 import time
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence
 
-#: node key -> (package, executable, own parameter file)
+#: node key -> (package, executable, own parameter file, node name)
 NODES = {
-    'sim': ('velcro_sim', 'sim_node', 'sim.yaml'),
-    'force_loop': ('velcro_controller', 'force_loop_node', 'force_loop.yaml'),
-    'estimator': ('velcro_estimator', 'estimator_node', 'estimator.yaml'),
-    'planner': ('velcro_controller', 'planner_node', 'planner.yaml'),
+    'sim': ('velcro_sim', 'sim_node', 'sim.yaml', 'velcro_sim'),
+    'force_loop': ('velcro_controller', 'force_loop_node', 'force_loop.yaml',
+                   'velcro_force_loop'),
+    'estimator': ('velcro_estimator', 'estimator_node', 'estimator.yaml', 'velcro_estimator'),
+    'planner': ('velcro_controller', 'planner_node', 'planner.yaml', 'velcro_planner'),
 }
 GEOMETRY_FILE = 'geometry.yaml'
 
@@ -94,11 +95,23 @@ class Graph:
     def start(self, key: str, params: Mapping[str, object] = (),
               remaps: Mapping[str, str] = ()) -> subprocess.Popen:
         """Start node ``key`` of :data:`NODES` with the config files and overrides."""
-        package, name, own = NODES[key]
+        package, name, own, node_name = NODES[key]
         folder = config_dir()
         files = [folder / GEOMETRY_FILE, folder / own] + self.extra
-        command = [str(executable(package, name))] + ros_args(files, params, remaps)
+        if params:
+            # A node's own section outranks `-p` (a wildcard override in rcl), so the
+            # overrides go into a last file under the node's name.
+            files.append(self._overrides_file(key, node_name, params))
+        command = [str(executable(package, name))] + ros_args(files, (), remaps)
         return self.start_command(key, command)
+
+    def _overrides_file(self, key: str, node_name: str, params: Mapping[str, object]) -> Path:
+        import yaml
+
+        path = self.log_dir / f'{key}.overrides.yaml'
+        with open(path, 'w', encoding='utf-8') as stream:
+            yaml.safe_dump({node_name: {'ros__parameters': dict(params)}}, stream)
+        return path
 
     def start_command(self, key: str, command: Sequence[str]) -> subprocess.Popen:
         """Start any command as a member of the graph (logs to ``<log_dir>/<key>.log``)."""

@@ -27,6 +27,8 @@ import numpy as np
 #: Reach of the UR5's tip with the default tool orientation (pointing down) in the
 #: horizontal plane through the base: inner and outer radius about the base axis [m].
 RING = (0.11, 0.91)
+#: Rotation about the hinge the placement leaves room for at every state [rad].
+SWING = math.radians(45.0)
 
 
 def episode_tips(scenario, seed: int, shape: str, index: int) -> np.ndarray:
@@ -38,8 +40,11 @@ def episode_tips(scenario, seed: int, shape: str, index: int) -> np.ndarray:
         result = run_episode(scenario, method, make_rngs(seed, shape, index),
                              EpisodeConfig(record_trace=True), shape, index)
         true = result.trace['true']
-        tips.append(true[:, 0:2] + true[:, 4:5] * np.stack(
-            [np.cos(true[:, 3]), np.sin(true[:, 3])], axis=1))
+        # The tips, and where a rotation of up to SWING about the hinge would take them
+        # (the graph's estimates, and so its rotations, differ from the core's).
+        for turn in np.linspace(-SWING, SWING, 5):
+            phi = true[:, 3] + turn
+            tips.append(true[:, 0:2] + true[:, 4:5] * np.stack([np.cos(phi), np.sin(phi)], 1))
     return np.vstack(tips)
 
 
