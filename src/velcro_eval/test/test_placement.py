@@ -2,9 +2,10 @@
 """
 The fitted placement keeps every tip of the paper's configurations reachable by the IK.
 
-For 10 configurations per paper shape (seed 0), the tips of the core loop's
-Full-Obs and particle-filter episodes are placed with
-:func:`velcro_eval.placement.fit_placement` and every one is solved by the
+For 10 configurations per paper shape (seed 0), the strap plane is placed with
+:func:`velcro_eval.placement.fit_placement` (leaving room for 45 deg turns)
+and every tip of the core loop's Full-Obs and particle-filter episodes is
+solved by the
 warm-started IK (real Pinocchio, the UR5 URDF, the default tool orientation)
 to the IK's 1e-4 m tolerance.
 """
@@ -21,8 +22,9 @@ from velcro_eval.placement import episode_tips, fit_placement, RING
 @pytest.mark.parametrize('shape', ('flat', 'arc', 'corner'))
 def test_every_tip_of_the_generated_episodes_is_reachable(shape):
     for index in range(10):
-        tips = episode_tips(make_scenario(shape, 0, index), 0, shape, index)
-        origin, rpy, margin = fit_placement(tips)
+        scenario = make_scenario(shape, 0, index)
+        origin, rpy, margin = fit_placement(episode_tips(scenario, 0, shape, index))
+        tips = episode_tips(scenario, 0, shape, index, swing=0.0)   # the path itself
         assert margin > 0.05, f'{shape} {index}: margin {margin:.3f} m'
         arm = ArmModel(GeometryConfig(plane_origin=origin, plane_rpy=rpy))
         solver = IKSolver(arm)

@@ -31,8 +31,9 @@ RING = (0.11, 0.91)
 SWING = math.radians(45.0)
 
 
-def episode_tips(scenario, seed: int, shape: str, index: int) -> np.ndarray:
-    """Return the tip positions (K, 2) of the core loop's episodes on ``scenario``."""
+def episode_tips(scenario, seed: int, shape: str, index: int, swing: float = None
+                 ) -> np.ndarray:
+    """Return the tip positions (K, 2) of the core loop's episodes, turned by +-``swing``."""
     from velcro_eval.episode import EpisodeConfig, make_rngs, run_episode
 
     tips = []
@@ -42,7 +43,8 @@ def episode_tips(scenario, seed: int, shape: str, index: int) -> np.ndarray:
         true = result.trace['true']
         # The tips, and where a rotation of up to SWING about the hinge would take them
         # (the graph's estimates, and so its rotations, differ from the core's).
-        for turn in np.linspace(-SWING, SWING, 5):
+        swing = SWING if swing is None else float(swing)
+        for turn in (np.linspace(-swing, swing, 5) if swing > 0.0 else (0.0,)):
             phi = true[:, 3] + turn
             tips.append(true[:, 0:2] + true[:, 4:5] * np.stack([np.cos(phi), np.sin(phi)], 1))
     return np.vstack(tips)
