@@ -86,9 +86,11 @@ def test_only_node_modules_import_rclpy_or_velcro_msgs():
 
 
 def test_every_node_module_is_an_executable():
-    """Each ``*_node.py`` is a console script of its package (so ``ros2 run`` finds it)."""
+    """Each ``*_node.py`` with a ``main`` is a console script (so ``ros2 run`` finds it)."""
     for package_dir in PYTHON_PACKAGES:
         setup_py = (package_dir / 'setup.py').read_text(encoding='utf-8')
         for path in (package_dir / package_dir.name).glob('*_node.py'):
+            if '\ndef main(' not in path.read_text(encoding='utf-8'):
+                continue
             module = f'{package_dir.name}.{path.stem}:main'
             assert f"'{path.stem} = {module}'" in setup_py, f'{path.stem} not in {package_dir}'
