@@ -16,7 +16,6 @@ import os
 from pathlib import Path
 import signal
 import subprocess
-import sys
 import time
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence
 
@@ -165,8 +164,3 @@ class Graph:
 
     def __exit__(self, *exc) -> None:
         self.stop()
-
-
-def python_command(module: str, *args: str) -> List[str]:
-    """Return the command that runs ``python -m module args`` with this interpreter."""
-    return [sys.executable, '-m', module, *args]
