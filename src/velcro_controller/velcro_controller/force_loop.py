@@ -302,10 +302,11 @@ class ForceLoop:
         self._force_lp = None
 
     # ------------------------------------------------------------ primitives
-    @property
-    def has_input(self) -> bool:
-        """Return True once a valid wrench and joint state have arrived."""
-        return self._q_meas is not None and self._wrench is not None
+    def has_fresh_input(self, now: float) -> bool:
+        """Return True when a valid wrench and joint state arrived within stale_timeout."""
+        limit = self.config.stale_timeout
+        return (self._q_meas is not None and self._wrench is not None
+                and now - self._q_time <= limit and now - self._wrench_time <= limit)
 
     @property
     def busy(self) -> bool:

@@ -166,7 +166,7 @@ class ForceLoopNode(Node):
                         return self._finish(goal_handle, Result(False, 'tare_failed'))
                     self.loop.set_bias((0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
                                        self.geometry.tool_frame)
-            if not self.loop.has_input:
+            if not self.loop.has_fresh_input(self._now()):
                 await self._first_input()
             early = self.loop.start(goal, self._now(), tare=tare)
             if early is not None:
@@ -176,12 +176,13 @@ class ForceLoopNode(Node):
             self.active = None
 
     async def _first_input(self) -> None:
-        """Wait (at most INPUT_WAIT) for the first samples: discovery may still be going on."""
+        """Wait (at most INPUT_WAIT) for fresh samples: discovery or the arm may be starting."""
         ready = Future()
         deadline = self._now() + INPUT_WAIT
 
         def check() -> None:
-            if not ready.done() and (self.loop.has_input or self._now() > deadline):
+            now = self._now()
+            if not ready.done() and (self.loop.has_fresh_input(now) or now > deadline):
                 ready.set_result(None)
 
         timer = self.create_timer(0.01, check)
