@@ -19,7 +19,7 @@ velcro_force_loop:
     retension_speed: 0.01                # tip speed of the pull-out that looks for tension when slack [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]
     pretension_travel: 0.1               # travel limit of a pretension (goal distance 0) [m]
-    retension_travel: 0.05               # travel limit of the pull after a slack peel [m]
+    retension_travel: 0.02               # travel limit of the pull after a slack peel [m]
     strap_ea: 4000.0                     # strap axial stiffness EA for the gain schedule [N]
     regulation_bandwidth: 25.0           # tension loop bandwidth k * gain [rad/s]
     regulation_ramp: 0.4                 # ramp-tracking integrator zero / bandwidth (0: off)

@@ -98,7 +98,7 @@ class ForceLoopConfig:
                                    low=0.0, high=1.0)
     pretension_travel: float = param(0.1, 'travel limit of a pretension (goal distance 0) [m]',
                                      low=1e-3, high=1.0)
-    retension_travel: float = param(0.05, 'travel limit of the pull after a slack peel [m]',
+    retension_travel: float = param(0.02, 'travel limit of the pull after a slack peel [m]',
                                     low=0.0, high=0.5)
     strap_ea: float = param(4000.0, 'strap axial stiffness EA for the gain schedule [N]',
                             low=1.0, high=1e6)
