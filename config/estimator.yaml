@@ -6,12 +6,6 @@ velcro_estimator:
   ros__parameters:
     num_particles: 1000  # particles N
     sigma_beta_deg: 1.0  # F1 std of beta (eq. 5): the force sensor's direction noise
-    # estimate sigma_1 online from F1 innovations after rotations (beyond the paper)
-    sigma_beta_adaptive: true
-    # weight (in innovations) of sigma_beta as the prior of the online estimate
-    sigma_beta_prior_weight: 15.0
-    sigma_beta_min_deg: 0.25  # lower clip of the online sigma_1
-    sigma_beta_max_deg: 20.0  # upper clip of the online sigma_1
     sigma_tip: 0.003  # F2 std of each tip coordinate (eq. 6) [m]
     # F3 std of the theta residual (eq. 7); the fit's own sigma adds in quadrature
     sigma_theta_deg: 2.0
@@ -20,16 +14,10 @@ velcro_estimator:
     process_phi_per_m: 0.5  # phi noise per metre peeled [rad/m]
     process_theta_per_m: 15.0  # theta random walk of eq. (7) per metre peeled [rad/m]
     process_phi_per_rad: 0.005  # phi noise per radian of a rotation
-    # a peel turns theta by the last fit's curvature times dr (beyond the paper)
+    # a peel turns theta by the theta fit's curvature times dr (beyond the paper)
     theta_curvature_feedforward: true
     # cap of a particle's dr per metre of tip motion (degenerate shear pulls of eq. 3)
     max_peel_per_d: 5.0
-    # F2 covariance across the strap += this * r^2 var(phi) (0: literal eq. 6)
-    tip_phi_inflation: 1.0
-    tip_use_mean_phi: false  # evaluate eq. (6) with the circular mean of phi
-    # roughening of h, r along the strap at the first F2 after peeling, per metre peeled [m/m]
-    tip_jitter_per_m: 0.5
-    tip_jitter_min: 0.001  # its minimum [m] (0 with tip_jitter_per_m 0: off)
     prior_r_mean: 0.1  # prior mean of r [m] (paper: 10 cm peeled)
     prior_r_std: 0.02  # prior std of r [m]
     prior_r_min: 0.005  # smallest r a particle may have [m]
@@ -55,7 +43,6 @@ velcro_estimator:
       # share of the samples' own std in the residual scale (beyond the paper; 0: off)
       noise_scale: 0.5
       decay_length: 0.08  # weights decay with arc length over this [m] (None or 0: per sample)
-    fit_hinge_std: true  # the theta fit weights each F2 hinge mean by its spread (beyond the paper)
     theta_fit_max_sigma_deg: 45.0  # F3 is skipped when the theta measurement is less certain
     health_low: 0.1  # health index: likelihood below this counts as bad (paper 0.1)
     health_high: 0.9  # health index: likelihood above this counts as good (paper 0.9)
@@ -74,7 +61,7 @@ velcro_estimator:
     # F3's theta: 'fit' (paper: line/arc fit of F2 means) or 'track' (smoother of triangulated hinges)
     theta_source: 'track'
     # triangulated hinges less certain than this [m] are not added to the track
-    track_max_std: 0.003
+    track_max_std: 0.005
     # the bounded-curvature smoother of the hinge track
     track:
       window: 6  # samples in the fixed-lag window (the newest ones)

@@ -4,7 +4,7 @@ velcro_planner:
   ros__parameters:
     step_length: 0.01                # d of the peeling action (Algorithm 1: 1 cm)
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1)
-    explore_dphi_deg: -30.0          # delta phi of the exploratory action (Algorithm 1: -45)
+    explore_dphi_deg: -20.0          # delta phi of the exploratory action (Algorithm 1: -45)
     reorient_tolerance_deg: 0.5      # reorient when |phi - theta - 90 deg| exceeds this
     full_obs_tolerance: 1.0e-9       # the same for the Full-Obs baseline (rad)
     forbidden_margin_deg: 5.0        # forbidden zone: phi - theta < 5 deg or > 175 deg
@@ -18,14 +18,9 @@ velcro_planner:
     guard_min_step: 0.001            # shortest step the guard may shorten a peel to (m)
     guard_explore_baseline: 0.03     # explore instead of a risky peel once r grew this much (m)
     guard_samples: 250               # particles (every k-th) the guard predicts
-    bend_compensation: false         # guard: offset theta by the peel gain F2 observes
-    bend_gain: 0.4                   # smoothing weight of a new gain measurement
-    bend_deadband: 0.25              # relative gain error ignored
-    bend_max_deg: 45.0               # largest offset one measurement asks for
     # Exploration schedule (beyond the paper): triangulate the hinge by rotations.
     explore_spacing: 0.05            # explore once r grew this much since the last exploration (m)
     explore_spacing_min: 0.01        # shortest spacing on a bend (m)
     explore_turn_deg: 3.0            # theta turn the track curvature may add between explorations
     explore_until_theta: true        # explore before the first peel and until theta is measured
-    explore_theta_std_deg: 0.0       # explore when the theta std exceeds this (0: off)
     explore_on_health: true          # Algorithm 1's exploration with probability z

@@ -21,11 +21,10 @@ class StubEstimate:
     reinitialized: bool = False
 
 
-# Algorithm 1 exactly, and Algorithm 1 with the look-ahead guard and the bend
-# compensation (the additions these tests exercise) but without the exploration
-# schedule of the current defaults.
+# Algorithm 1 exactly, and Algorithm 1 with the look-ahead guard (the addition
+# these tests exercise) but without the exploration schedule of the defaults.
 ALG1 = PlannerConfig().paper_exact()
-GUARD = replace(ALG1, guard_enabled=True, bend_compensation=True, explore_on_divergence=True)
+GUARD = replace(ALG1, guard_enabled=True, explore_on_divergence=True)
 
 
 def est(theta, phi, z=0.0, r=0.2):
@@ -257,43 +256,11 @@ def test_planner_needs_injected_rng():
         planner.next_step(StubEstimate(np.array([0.0, 0.0, np.inf, 0.0, 0.1])))
 
 
-def _two_peels_then_f2(planner, r0, r_reported):
-    """Two aligned peels, a reorientation (F1 + F2), then F2 reports ``r_reported``."""
-    e = est(0.0, math.pi / 2, r=r0)
-    assert planner.next_step(e).phase == 'peel'
-    assert planner.next_step(est(0.0, math.pi / 2, r=r0)).phase == 'peel'   # z = 0
-    assert planner.next_step(est(0.0, math.pi / 2 - 0.1, r=r0)).phase == 'reorient'
-    return planner.next_step(est(0.0, math.pi / 2, r=r_reported))
-
-
-def test_bend_compensation_offsets_theta_when_the_strap_peels_too_fast():
-    planner = HeuristicPlanner(replace(GUARD, guard_curvature=0.0), np.random.default_rng(0))
-    # Each 1 cm peel at phi - theta = 90 deg should peel 7.07 mm; F2 reports twice that:
-    # gain 1.41 -> cos(psi) = 0.707 / 1.41 - 1 -> psi = 120 deg, theta 30 deg lower.
-    step = _two_peels_then_f2(planner, 0.2, 0.2 + 2 * 2 * 0.00707)
-    assert planner.theta_offset == pytest.approx(0.4 * math.radians(30.0), abs=0.02)
-    # The planner now acts on theta - offset: it peels below the raw estimate's
-    # bisector and then reorients phi down by the offset.
-    offset = planner.theta_offset
-    assert step.phase == 'peel'
-    assert step.action.alpha == pytest.approx(math.pi / 4 - offset)
-    step = planner.next_step(est(0.0, math.pi / 2, r=0.23))
-    assert step.phase == 'reorient' and step.action.dphi == pytest.approx(-offset)
-
-
-def test_bend_compensation_ignores_small_errors_and_is_off_without_guard():
-    for cfg, factor in ((GUARD, 1.1), (ALG1, 2.0),
-                        (replace(GUARD, bend_compensation=False), 2.0)):
-        planner = HeuristicPlanner(cfg, np.random.default_rng(0))
-        _two_peels_then_f2(planner, 0.2, 0.2 + 2 * factor * 0.00707)
-        assert planner.theta_offset == 0.0
-
-
 def test_paper_exact_is_algorithm1():
     cfg = PlannerConfig().paper_exact()
-    assert not cfg.guard_enabled and not cfg.bend_compensation
+    assert not cfg.guard_enabled
     assert not cfg.explore_on_divergence and not cfg.explore_until_theta
-    assert cfg.explore_spacing == 0.0 and cfg.explore_theta_std == 0.0
+    assert cfg.explore_spacing == 0.0
     assert cfg.explore_dphi == pytest.approx(-math.pi / 4)
 
 

@@ -31,11 +31,12 @@ increment, and flagging run-away peels (a 1 cm tip move that peels
 centimetres, as happens near phi - theta = 180 deg).  When more than
 ``guard_risk`` of the particles are at risk it halves the step (down to
 ``guard_min_step``), or explores (step 4) instead when the hinge has moved
-``guard_explore_baseline`` since the last exploration.  Its second part, the
-bend compensation, compares the peel the model predicted with the peel F2 then
-reports: on a surface bending away (a corner) the strap peels faster than
-predicted, which by eq. (3)'s peel gain means the true ``phi - theta`` is
-larger than the estimate's; the planner then acts on ``theta - offset``.
+``guard_explore_baseline`` since the last exploration.
+
+The exploration schedule (beyond the paper) explores before the first peel
+until theta is measured, then whenever the peeled length grew by
+``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
+most ``explore_turn`` between measurements).
 With the guard off the planner is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
@@ -153,17 +154,6 @@ class PlannerConfig:
             shortened step; 0 disables these explorations.
         guard_samples: particles (every k-th) the guard predicts; the risk
             is a fraction, so a few hundred resolve ``guard_risk`` well.
-        bend_compensation: part of the guard: compare the peel the model
-            predicted (eq. 3, the sum of the predicted dr since the last F2
-            update) with the change of the estimated r that F2 then reports.
-            A surface bending away (a corner) makes the strap peel faster
-            than predicted, the sign that the true phi - theta is larger than
-            the estimate; inverting the peel gain ``dr/d = sin(peel_offset) /
-            (1 + cos(phi - theta))`` gives that angle, and the planner offsets
-            its theta by the (smoothed) difference.
-        bend_gain: smoothing of the offset (weight of a new measurement).
-        bend_deadband: relative gain error ignored (noise of F2's r).
-        bend_max_deg: largest offset a measurement may ask for.
         guard_curvature: largest |surface curvature| (1/m) the guard assumes
             when it widens eq. (3)'s prediction (theta is kept by eq. 3): a
             particle peeling dr may end with phi - theta off by up to
@@ -180,9 +170,9 @@ class PlannerConfig:
                                high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg)', deg=True)
-    explore_dphi: float = param(-math.pi / 6.0, 'delta phi of the exploratory action '
-                                '(Algorithm 1: -45 deg; -30 deg triangulates the hinge to '
-                                '~2 mm at 60 % of the cost)', deg=True)
+    explore_dphi: float = param(math.radians(-20.0), 'delta phi of the exploratory action '
+                                '(Algorithm 1: -45 deg; -20 deg triangulates the hinge to '
+                                '~3 mm at 45 % of the cost)', deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
                                       'exceeds this', deg=True)
     full_obs_tolerance: float = param(1e-9, 'reorient threshold of the Full-Obs baseline [rad]',
@@ -200,13 +190,6 @@ class PlannerConfig:
     guard_explore_baseline: float = param(0.03, 'explore instead of a risky peel once r grew '
                                           'this much since exploring [m]', low=0.0, high=1.0)
     guard_samples: int = param(250, 'particles (every k-th) the guard predicts', low=1)
-    bend_compensation: bool = param(False, 'guard: offset theta by the peel gain F2 reports '
-                                    '(superseded by the rotation geometry; off)')
-    bend_gain: float = param(0.4, 'smoothing weight of a new gain measurement', low=0.0,
-                             high=1.0)
-    bend_deadband: float = param(0.25, 'relative gain error ignored', low=0.0, high=10.0)
-    bend_max_deg: float = param(45.0, 'largest offset one measurement asks for [deg]', low=0.0,
-                                high=90.0)
     guard_curvature: float = param(10.0, 'assumed max |surface curvature| widening eq. (3) '
                                    '[1/m]', low=0.0, high=1000.0)
     guard_max_peel: float = param(0.03, 'a particle predicting a larger peel increment is at '
@@ -226,9 +209,6 @@ class PlannerConfig:
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
-    explore_theta_std: float = param(0.0, "explore when the particles' theta std exceeds this "
-                                     '(0: off; beyond Algorithm 1)', low=0.0, high=math.pi,
-                                     deg=True)
 
     def __post_init__(self) -> None:
         _check_range('step_length', self.step_length, 0.0, 0.1, low_open=True)
@@ -250,15 +230,15 @@ class PlannerConfig:
                      low_open=True)
         _check_range('guard_curvature', self.guard_curvature, 0.0, 1000.0)
         _check_range('guard_max_peel', self.guard_max_peel, 0.0, 1.0, low_open=True)
-        for name in ('guard_enabled', 'explore_on_divergence', 'bend_compensation'):
+        for name in ('guard_enabled', 'explore_on_divergence', 'explore_on_health',
+                     'explore_until_theta'):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f'PlannerConfig.{name} must be a bool, got '
                                 f'{getattr(self, name)!r}')
         _check_range('guard_explore_baseline', self.guard_explore_baseline, 0.0, 1.0)
-        _check_range('bend_gain', self.bend_gain, 0.0, 1.0)
-        _check_range('bend_deadband', self.bend_deadband, 0.0, 10.0)
-        _check_range('bend_max_deg', self.bend_max_deg, 0.0, 90.0)
-        _check_range('explore_theta_std', self.explore_theta_std, 0.0, math.pi)
+        _check_range('explore_spacing', self.explore_spacing, 0.0, 1.0)
+        _check_range('explore_spacing_min', self.explore_spacing_min, 0.0, 1.0)
+        _check_range('explore_turn', self.explore_turn, 0.0, math.pi)
         if (isinstance(self.guard_samples, bool)
                 or not isinstance(self.guard_samples, (int, np.integer))
                 or self.guard_samples < 1):
@@ -268,9 +248,8 @@ class PlannerConfig:
     def paper_exact(self) -> 'PlannerConfig':
         """Return this config as Algorithm 1 exactly (every addition beyond the paper off)."""
         return replace(self, explore_dphi=-math.pi / 4.0, guard_enabled=False,
-                       bend_compensation=False, explore_on_divergence=False,
-                       explore_spacing=0.0, explore_until_theta=False, explore_theta_std=0.0,
-                       explore_on_health=True)
+                       explore_on_divergence=False, explore_spacing=0.0,
+                       explore_until_theta=False, explore_on_health=True)
 
     @classmethod
     def from_dict(cls, params: dict) -> 'PlannerConfig':
@@ -366,11 +345,6 @@ class HeuristicPlanner:
         """Start a new episode at the top of Algorithm 1's loop."""
         self._phase = REORIENT
         self._r_at_explore: Optional[float] = None
-        self.theta_offset = 0.0
-        self._r_ref: Optional[float] = None
-        self._pred_dr = 0.0
-        self._peeled_d = 0.0
-        self._after_nonpeel = True
         self._blind_explorations = 0
         self._undo_blind = False
         self._explored_since_peel = False
@@ -390,45 +364,12 @@ class HeuristicPlanner:
         mean = np.array(estimate.mean, dtype=float)
         if mean.shape != (5,) or not np.all(np.isfinite(mean)):
             raise ValueError(f'estimate.mean must be a finite (5,) vector, got {mean!r}')
-        cfg = self.config
-        if cfg.guard_enabled and cfg.bend_compensation:
-            self._update_offset(mean)
-            if self.theta_offset != 0.0:
-                mean[THETA] -= self.theta_offset
-                if particles is not None:
-                    particles = np.array(particles, dtype=float)
-                    particles[:, THETA] -= self.theta_offset
         step = self._next_step(estimate, mean, particles, weights)
         if step.phase == EXPLORE:
             self._explored_since_peel = True
         elif step.action.s == 0:
             self._explored_since_peel = False
-        if step.action.s == 0:
-            dr, _, _ = peel_increment(mean[None, :], step.action.alpha, step.action.d)
-            self._pred_dr += float(dr[0])
-            self._peeled_d += float(step.action.d)
-            self._after_nonpeel = False
-        else:
-            self._after_nonpeel = True
         return step
-
-    def _update_offset(self, mean: np.ndarray) -> None:
-        """Update ``theta_offset`` from the peel gain F2 observed (bend_compensation)."""
-        cfg = self.config
-        if not self._after_nonpeel:
-            return
-        if self._r_ref is not None and self._pred_dr > 0.003 and self._peeled_d > 0.0:
-            ratio = (float(mean[R]) - self._r_ref) / self._pred_dr
-            if abs(ratio - 1.0) > cfg.bend_deadband:
-                gain = max(ratio * self._pred_dr / self._peeled_d, 0.36)
-                cos_psi = min(max(math.sin(cfg.peel_offset) / gain - 1.0, -0.999), 0.999)
-                psi_hat = float(np.mod(mean[PHI] - mean[THETA], 2.0 * math.pi))
-                limit = math.radians(cfg.bend_max_deg)
-                wanted = min(max(math.acos(cos_psi) - psi_hat, -limit), limit)
-                self.theta_offset += cfg.bend_gain * (wanted - self.theta_offset)
-        self._r_ref = float(mean[R])
-        self._pred_dr = 0.0
-        self._peeled_d = 0.0
 
     def _next_step(self, estimate, mean: np.ndarray, particles: Optional[np.ndarray],
                    weights: Optional[np.ndarray]) -> PlannedStep:
@@ -465,10 +406,8 @@ class HeuristicPlanner:
                 bool(getattr(estimate, 'diverged', False))
                 or bool(getattr(estimate, 'reinitialized', False)))
             self._phase = REORIENT
-            uncertain = (cfg.explore_theta_std > 0.0 and estimate_std(estimate, THETA)
-                         > cfg.explore_theta_std)
             by_health = draw < z and cfg.explore_on_health
-            if by_health or flagged or uncertain or self._spacing_due(estimate, mean):
+            if by_health or flagged or self._spacing_due(estimate, mean):
                 return self._explore(mean)
         if self._phase == REORIENT:
             self._phase = PEEL

@@ -45,7 +45,7 @@ def test_config_validation_names_field_and_range():
         'roughening_k': -1.0, 'resampling': 'bogus', 'decomposition': 'both',
         'theta_source': 'x', 'rotation_sigma_tip': 0.0,
         'health_low': 1.0, 'health_high': 1.5, 'divergence_log_likelihood': 1.0,
-        'theta_curvature_feedforward': 1, 'max_peel_per_d': 0.0,
+        'theta_curvature_feedforward': 1, 'max_peel_per_d': 0.0, 'track_max_std': 0.0,
     }
     for name, value in cases.items():
         with pytest.raises(ValueError, match=f'FilterConfig.{name} must be'):
@@ -71,9 +71,7 @@ def test_config_from_mapping():
 def test_paper_exact_switches_every_addition_off():
     paper = FilterConfig().paper_exact()
     assert paper.decomposition == 'paper' and not paper.rotation_update
-    assert paper.theta_source == 'fit' and not paper.sigma_beta_adaptive
-    assert not paper.theta_curvature_feedforward and not paper.fit_hinge_std
-    assert paper.tip_phi_inflation == 0.0 == paper.tip_jitter_per_m == paper.tip_jitter_min
+    assert paper.theta_source == 'fit'
     assert paper.theta_fit.decay_length is None and paper.theta_fit.noise_scale == 0.0
     # The paper's own parameters are kept.
     assert paper.sigma_beta == FilterConfig().sigma_beta
@@ -192,7 +190,7 @@ def test_f1_changes_only_phi():
 
 
 def test_f2_changes_only_hinge_and_r_jointly():
-    pf, X = _initialized(3, tip_jitter_per_m=0.0, tip_jitter_min=0.0, decomposition='paper')
+    pf, X = _initialized(3, decomposition='paper')
     pf.predict(Action.peel(TILT + math.pi / 4, 0.01))
     pf.update_beta(expected_beta(X))
     before = pf.particles.copy()
@@ -214,20 +212,6 @@ def test_joint_decomposition_resamples_whole_particles():
     # so theta is selected together with phi.
     assert {tuple(row) for row in after} <= {tuple(row) for row in before}
     assert not np.array_equal(after[:, THETA], before[:, THETA])
-
-
-def test_f2_jitter_along_strap_keeps_tips():
-    # The roughening of h and r at the first F2 after a peel moves particles
-    # along their strap (unobservable from one tip): the predicted tips stay.
-    pf, X = _spread_filter()
-    pf.update_beta(expected_beta(X))
-    before = pf.particles.copy()
-    pf._jitter_along_strap(0.01)
-    after = pf.particles
-    np.testing.assert_allclose(tip_position(after), tip_position(before), atol=1e-12)
-    assert np.std(after[:, R] - before[:, R]) == pytest.approx(0.01, rel=0.1)
-    for col in (THETA, PHI):
-        np.testing.assert_array_equal(after[:, col], before[:, col])
 
 
 def test_f3_changes_only_theta_and_roughens():
@@ -390,7 +374,7 @@ def test_health_index_informative():
 @pytest.mark.parametrize('action', [Action.peel(TILT + math.pi / 4, 0.01),
                                     Action.rotate(-math.pi / 4)])
 def test_reference_loop_matches_vectorized_step(action):
-    pf, X = _initialized(9, sigma_beta_adaptive=False, decomposition='paper')
+    pf, X = _initialized(9, decomposition='paper')
     pf.predict(Action.peel(TILT + math.pi / 4, 0.01))
     pf.update_beta(expected_beta(X))
     X0 = pf.particles.copy()
@@ -404,28 +388,12 @@ def test_reference_loop_matches_vectorized_step(action):
     assert np.max(np.abs(diff)) < 1e-12
 
 
-# ------------------------------------------------------------------ adaptive sigma_beta
+# ------------------------------------------------------------------ sigma_beta
 
 
-@pytest.mark.parametrize('true_deg', [0.5, 3.0])
-def test_sigma_beta_adapts_to_the_sensor_noise(true_deg):
-    # Rotations back and forth about a fixed hinge with beta noise of true_deg;
-    # the filter starts from sigma_beta = 1 deg and must move towards true_deg.
-    pf, X = _initialized(5, sigma_beta_adaptive=True, sigma_beta_prior_weight=5.0)
-    rng = np.random.default_rng(99)
-    for k in range(80):
-        a = Action.rotate(-math.pi / 8 if k % 2 == 0 else math.pi / 8)
-        X = apply_action(X, a)
-        beta = expected_beta(X) + math.radians(true_deg) * rng.standard_normal()
-        pf.step(a, beta, tip_position(X))
-    est = math.degrees(pf.sigma_beta)
-    assert abs(est - true_deg) < 0.35 * true_deg
-    assert np.all(np.isfinite(pf.particles))
-
-
-def test_sigma_beta_fixed_when_not_adaptive():
-    pf, X = _initialized(sigma_beta_adaptive=False)
+def test_sigma_beta_is_the_configured_sensor_noise():
+    pf, X = _initialized(sigma_beta=math.radians(3.0))
     a = Action.rotate(0.3)
     X = apply_action(X, a)
     pf.step(a, expected_beta(X) + 0.2, tip_position(X))
-    assert pf.sigma_beta == FilterConfig().sigma_beta
+    assert pf.sigma_beta == pytest.approx(math.radians(3.0))

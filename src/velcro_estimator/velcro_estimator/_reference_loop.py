@@ -8,10 +8,7 @@ or the rotation, the process noise, the eq. (5) log-likelihood, log-sum-exp
 normalization and systematic resampling of the phi column -- one particle at
 a time with the ``math`` module. It consumes the generator in the same order
 as the vectorized filter, so with equal seeds both give the same particles
-(up to rounding); ``./velcro bench`` uses it to measure the speed-up. It uses
-the configured sigma_beta (the filter adapts it only after non-peeling
-actions when ``sigma_beta_adaptive``) and no theta curvature feed-forward
-(the filter applies it only after an arc fit).
+(up to rounding); ``./velcro bench`` uses it to measure the speed-up.
 """
 
 import math

@@ -30,12 +30,11 @@ innovation). Sum-normalized weights of N > 10 particles are all < 0.1, which
 would make z = 1 always; with the peak-1 likelihood z measures how far the
 predicted phi spread is from the measurement, in units of sigma_1.
 
-Beyond the paper (all switchable in FilterConfig): sigma_1 can be estimated
-online (``sigma_beta_adaptive``); F2 inflates eq. (6) across the strap by the
-phi spread and roughens h, r along the strap at the first F2 after peeling so
-that two views triangulate the hinge; the hinge estimates are fed to the
-theta estimator with their uncertainty and arc length; a peeling step can
-turn theta by the curvature of the last arc fit. Bad observations raise
+Beyond the paper (all switchable in FilterConfig): whole-particle resampling
+(``decomposition='joint'``), the rotation geometry (``rotation_update``), the
+triangulated hinge track as F3's theta (``theta_source='track'``) and a peel
+turning theta by the track's curvature (``theta_curvature_feedforward``). Bad
+observations raise
 :class:`InvalidObservation` before any particle changes; when the weights
 vanish the filter re-initializes around the last good estimate and flags it.
 """
@@ -94,11 +93,6 @@ class FilterConfig:
       ``theta_source='track'``, the bounded-curvature smoother of
       :mod:`velcro_estimator.hinge_track`, instead of the line/arc fit of the
       F2 means (``'fit'``, the paper's auxiliary estimator, ``theta_fit``).
-    * ``sigma_beta_adaptive``: sigma_1 estimated online from the F1
-      innovations after rotations.
-    * ``tip_phi_inflation``, ``tip_jitter_*``: F2's covariance across the
-      strap inflated by r^2 var(phi); h, r roughened along the strap at the
-      first F2 after a peel (the direction one tip cannot see).
     * ``theta_curvature_feedforward``: a peel turns theta by the curvature
       of the last theta fit times dr.
     * divergence handling (``divergence_log_likelihood``, ``reinit_*``).
@@ -109,14 +103,6 @@ class FilterConfig:
     num_particles: int = param(1000, 'particles N', low=2)
     sigma_beta: float = param(math.radians(1.0), 'F1 std of beta (eq. 5): the force '
                               "sensor's direction noise", low=0.0, deg=True)
-    sigma_beta_adaptive: bool = param(True, 'estimate sigma_1 online from F1 innovations '
-                                      'after rotations (beyond the paper)')
-    sigma_beta_prior_weight: float = param(15.0, 'weight (in innovations) of sigma_beta as '
-                                           'the prior of the online estimate', low=0.0)
-    sigma_beta_min: float = param(math.radians(0.25), 'lower clip of the online sigma_1',
-                                  low=0.0, deg=True)
-    sigma_beta_max: float = param(math.radians(20.0), 'upper clip of the online sigma_1',
-                                  low=0.0, deg=True)
     sigma_tip: float = param(0.003, 'F2 std of each tip coordinate (eq. 6) [m]', low=0.0)
     sigma_theta: float = param(math.radians(2.0), 'F3 std of the theta residual (eq. 7); the '
                                "fit's own sigma adds in quadrature", low=0.0, deg=True)
@@ -128,17 +114,10 @@ class FilterConfig:
     process_theta_per_m: float = param(15.0, 'theta random walk of eq. (7) per metre peeled '
                                        '[rad/m]', low=0.0)
     process_phi_per_rad: float = param(0.005, 'phi noise per radian of a rotation', low=0.0)
-    theta_curvature_feedforward: bool = param(True, "a peel turns theta by the last fit's "
+    theta_curvature_feedforward: bool = param(True, "a peel turns theta by the theta fit's "
                                               'curvature times dr (beyond the paper)')
     max_peel_per_d: float = param(5.0, "cap of a particle's dr per metre of tip motion "
                                   '(degenerate shear pulls of eq. 3)', low=0.0)
-    tip_phi_inflation: float = param(1.0, 'F2 covariance across the strap += this * r^2 '
-                                     'var(phi) (0: literal eq. 6)', low=0.0)
-    tip_use_mean_phi: bool = param(False, 'evaluate eq. (6) with the circular mean of phi')
-    tip_jitter_per_m: float = param(0.5, 'roughening of h, r along the strap at the first F2 '
-                                    'after peeling, per metre peeled [m/m]', low=0.0)
-    tip_jitter_min: float = param(0.001, 'its minimum [m] (0 with tip_jitter_per_m 0: off)',
-                                  low=0.0)
     prior_r_mean: float = param(0.10, 'prior mean of r [m] (paper: 10 cm peeled)', low=0.0)
     prior_r_std: float = param(0.02, 'prior std of r [m]', low=0.0)
     prior_r_min: float = param(0.005, 'smallest r a particle may have [m]', low=0.0)
@@ -155,8 +134,6 @@ class FilterConfig:
     theta_fit: ThetaFitConfig = param(default_factory=ThetaFitConfig,
                                       doc="the paper's auxiliary theta estimator (line/arc "
                                       'fit of the F2 hinge means)')
-    fit_hinge_std: bool = param(True, 'the theta fit weights each F2 hinge mean by its spread '
-                                '(beyond the paper)')
     theta_fit_max_sigma: float = param(math.radians(45.0), 'F3 is skipped when the theta '
                                        'measurement is less certain', low=0.0, deg=True)
     health_low: float = param(0.1, 'health index: likelihood below this counts as bad '
@@ -183,7 +160,7 @@ class FilterConfig:
         'h, r from the triangulation', high=0.0)
     theta_source: str = param('track', "F3's theta: 'fit' (paper: line/arc fit of F2 means) "
                               "or 'track' (smoother of triangulated hinges)")
-    track_max_std: float = param(0.003, 'triangulated hinges less certain than this [m] are '
+    track_max_std: float = param(0.005, 'triangulated hinges less certain than this [m] are '
                                  'not added to the track', low=0.0)
     track: HingeTrackConfig = param(default_factory=HingeTrackConfig,
                                     doc='the bounded-curvature smoother of the hinge track')
@@ -208,22 +185,17 @@ class FilterConfig:
         integer('num_particles', 2)
         for name in ('sigma_beta', 'sigma_tip', 'sigma_theta', 'prior_r_mean', 'max_peel_per_d',
                      'prior_r_min', 'reinit_h_std', 'reinit_r_std', 'reinit_theta_std',
-                     'theta_fit_max_sigma', 'sigma_beta_min', 'sigma_beta_prior_weight',
-                     'rotation_sigma_tip', 'track_max_std'):
+                     'theta_fit_max_sigma', 'rotation_sigma_tip', 'track_max_std'):
             if not real(name) > 0.0:
                 fail(name, '> 0')
         for name in ('process_h_per_m', 'process_r_per_m', 'process_phi_per_m',
                      'process_theta_per_m', 'process_phi_per_rad', 'prior_r_std',
-                     'tip_phi_inflation', 'tip_jitter_per_m', 'tip_jitter_min',
                      'roughening_k', 'roughening_min_std', 'rotation_sigma_dphi'):
             if not real(name) >= 0.0:
                 fail(name, '>= 0')
-        if not real('sigma_beta_max') >= self.sigma_beta_min:
-            fail('sigma_beta_max', '>= sigma_beta_min')
         if not 0.0 <= real('prior_psi_halfwidth') <= math.pi / 2:
             fail('prior_psi_halfwidth', 'in [0, pi/2] rad')
-        for name in ('theta_curvature_feedforward', 'tip_use_mean_phi', 'sigma_beta_adaptive',
-                     'rotation_update', 'fit_hinge_std'):
+        for name in ('rotation_update', 'theta_curvature_feedforward'):
             if not isinstance(getattr(self, name), bool):
                 fail(name, 'a bool')
         integer('roughening_dim', 1)
@@ -252,11 +224,8 @@ class FilterConfig:
 
     def paper_exact(self) -> 'FilterConfig':
         """Return this config with every addition beyond the paper switched off."""
-        return replace(self, sigma_beta_adaptive=False, theta_curvature_feedforward=False,
-                       tip_phi_inflation=0.0, tip_jitter_per_m=0.0, tip_jitter_min=0.0,
-                       tip_use_mean_phi=False, decomposition='paper', fit_hinge_std=False,
-                       rotation_update=False,
-                       theta_source='fit',
+        return replace(self, decomposition='paper', rotation_update=False, theta_source='fit',
+                       theta_curvature_feedforward=False,
                        theta_fit=replace(self.theta_fit, decay_length=0.0, noise_scale=0.0),
                        theta_fit_max_sigma=math.pi)
 
@@ -534,11 +503,6 @@ class ParticleFilter:
         self._reinitialized = False
         self._num_reinit = 0
         self._peeled_since_tip = True
-        self._peeled_length = 0.0
-        self._sigma_beta = self.config.sigma_beta
-        self._nu_sum = 0.0
-        self._nu_n = 0
-        self._last_rotation = False
         self._last_tip = None
         self.last_weights = None
 
@@ -657,7 +621,6 @@ class ParticleFilter:
         cfg = self.config
         X = self._X
         n = X.shape[0]
-        self._last_rotation = action.s != PEELING
         if action.s == PEELING:
             self._peeled_since_tip = True
             self._X = self._predict_peel(X, action.alpha, action.d)
@@ -694,7 +657,6 @@ class ParticleFilter:
         else:
             dr = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
         np.clip(dr, 0.0, cfg.max_peel_per_d * d, out=dr)
-        self._peeled_length += float(np.mean(dr))
         # Four noise rows: peeled amount (moves H along theta and r together,
         # the strap is inextensible), hinge offset normal to theta, theta, phi.
         noise = self.rng.standard_normal((4, n))
@@ -730,10 +692,8 @@ class ParticleFilter:
         self._require()
         cfg = self.config
         X = self._X
-        if cfg.sigma_beta_adaptive and self._last_rotation:
-            self._adapt_sigma_beta(beta)
         innov = _wrap(beta - math.pi - X[:, PHI])
-        innov *= 1.0 / self._sigma_beta
+        innov *= 1.0 / cfg.sigma_beta
         log_lik = innov * innov
         log_lik *= -0.5
         # Unnormalized Gaussian likelihood, peak 1 at zero innovation: the
@@ -749,30 +709,10 @@ class ParticleFilter:
         self._resample_columns(idx, (PHI,))
         return self._info('beta', max_ll, lse)
 
-    def _adapt_sigma_beta(self, beta: float) -> None:
-        """
-        Innovation-based estimate of the beta noise (used after rotations only).
-
-        After a non-peeling action the prediction of phi is exact up to the
-        posterior spread P, so E[nu^2] = sigma_1^2 + P for the innovation nu of
-        the mean; sigma_1^2 is estimated as (w0 sigma0^2 + sum(nu^2 - P)) /
-        (w0 + n) with the configured sigma_beta as prior of weight w0.
-        """
-        cfg = self.config
-        phi = self._X[:, PHI]
-        nu = wrap_angle(beta - math.pi - float(circular_mean(phi)))
-        p = float(circular_std(phi)) ** 2
-        self._nu_sum += nu * nu - p
-        self._nu_n += 1
-        w0 = cfg.sigma_beta_prior_weight
-        var = (w0 * cfg.sigma_beta ** 2 + self._nu_sum) / (w0 + self._nu_n)
-        lo, hi = cfg.sigma_beta_min, cfg.sigma_beta_max
-        self._sigma_beta = float(np.clip(math.sqrt(max(var, 0.0)), lo, hi))
-
     @property
     def sigma_beta(self) -> float:
-        """Return the sigma_1 of eq. (5) in use (adapted when sigma_beta_adaptive)."""
-        return self._sigma_beta
+        """Return the sigma_1 of eq. (5)."""
+        return self.config.sigma_beta
 
     def update_tip(self, tip) -> UpdateInfo:
         """
@@ -785,33 +725,11 @@ class ParticleFilter:
         self._require()
         cfg = self.config
         X = self._X
-        jitter = max(cfg.tip_jitter_min, cfg.tip_jitter_per_m * self._peeled_length)
-        if self._peeled_since_tip and jitter > 0.0:
-            self._jitter_along_strap(jitter)
         r = X[:, R]
-        if cfg.tip_use_mean_phi:
-            phi = float(circular_mean(X[:, PHI]))
-            c, s = math.cos(phi), math.sin(phi)
-        else:
-            c, s = np.cos(X[:, PHI]), np.sin(X[:, PHI])
+        c, s = np.cos(X[:, PHI]), np.sin(X[:, PHI])
         ex = tip[0] - X[:, HX] - r * c
         ey = tip[1] - X[:, HY] - r * s
-        var_t = cfg.sigma_tip ** 2
-        et = ex * c + ey * s
-        en = ey * c - ex * s
-        maha = et * et * (1.0 / var_t)
-        if cfg.tip_phi_inflation > 0.0:
-            # The tip residual normal to the strap contains r * (phi error): inflate
-            # that axis of eq. (6)'s covariance by r^2 times the phi spread.
-            var_phi = float(circular_std(X[:, PHI])) ** 2
-            factor = 1.0 if cfg.tip_use_mean_phi else 2.0
-            var_n = var_t + (cfg.tip_phi_inflation * factor * var_phi) * r * r
-            # No log-determinant term: it would favour short r at every F2
-            # whatever the data (the inflation models the phi sample, not a
-            # property of the particle), and make repeated F2s drift.
-            log_lik = -0.5 * (maha + en * en / var_n)
-        else:
-            log_lik = -0.5 * (maha + en * en * (1.0 / var_t))
+        log_lik = (ex * ex + ey * ey) * (-0.5 / cfg.sigma_tip ** 2)
         w, lse, max_ll = self._normalize(log_lik)
         if w is None:
             self._reinit_tip(tip)
@@ -821,32 +739,10 @@ class ParticleFilter:
             self._resample_columns(idx, (HX, HY, R))
             info = self._info('tip', max_ll, lse)
         X = self._X
-        H = X[:, [HX, HY]]
-        hinge = np.mean(H, axis=0)
-        # Uncertainty of this hinge estimate across the surface (what tilts the
-        # hinge track and so theta): the particle spread plus the common-mode
-        # error r * (phi error) that F2 inherits from F1's phi; that error is
-        # normal to the strap, so only its part sin(psi) crosses the surface.
-        phi_std = float(circular_std(X[:, PHI]))
-        dev = float(circular_mean(X[:, PHI] - X[:, THETA])) - 0.5 * math.pi
-        common = float(np.mean(X[:, R])) * phi_std * math.sin(dev)
-        hinge_std = math.sqrt(float(np.sum(np.var(H, axis=0))) + common * common)
-        self._theta_estimator.add(hinge, hinge_std if cfg.fit_hinge_std else None,
-                                  replace=not self._peeled_since_tip,
-                                  s=float(np.mean(X[:, R])))
+        self._theta_estimator.add(np.mean(X[:, [HX, HY]], axis=0), None,
+                                  replace=not self._peeled_since_tip, s=float(np.mean(X[:, R])))
         self._peeled_since_tip = False
-        self._peeled_length = 0.0
         return info
-
-    def _jitter_along_strap(self, std: float) -> None:
-        """Shift H and r along each particle's strap direction, keeping its tip (F2)."""
-        X = self._X
-        n = X.shape[0]
-        delta = std * self.rng.standard_normal(n)
-        delta = np.maximum(delta, self.config.prior_r_min - X[:, R])
-        X[:, HX] -= delta * np.cos(X[:, PHI])
-        X[:, HY] -= delta * np.sin(X[:, PHI])
-        X[:, R] += delta
 
     def update_theta(self, theta_obs, sigma) -> UpdateInfo:
         """
@@ -1074,7 +970,7 @@ class ParticleFilter:
         n = X.shape[0]
         m = self._mean_state()
         tip = np.mean(tip_position(X), axis=0)
-        phi = wrap_angle(beta - math.pi + self._sigma_beta * rng.standard_normal(n))
+        phi = wrap_angle(beta - math.pi + cfg.sigma_beta * rng.standard_normal(n))
         r = np.maximum(m[R] + cfg.reinit_r_std * rng.standard_normal(n), cfg.prior_r_min)
         X[:, PHI] = phi
         X[:, R] = r

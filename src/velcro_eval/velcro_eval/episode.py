@@ -68,6 +68,10 @@ class EpisodeConfig:
         sim_overrides: extra ``SimConfig`` fields (e.g. tip noise).
         filter_overrides: extra ``FilterConfig`` fields.
         oracle: a diagnostic of :data:`ORACLES` ('none' for the method).
+        sigma_beta_from_noise: the filter's sigma_1 (eq. 5) is the simulated
+            sensor's beta noise ``noise_deg`` (when > 0), as a deployment sets
+            it to its sensor's specification; False keeps the filter
+            parameters' value.
     """
 
     noise_deg: float = 1.0
@@ -82,6 +86,7 @@ class EpisodeConfig:
     sim_overrides: Dict[str, Any] = field(default_factory=dict)
     filter_overrides: Dict[str, Any] = field(default_factory=dict)
     oracle: str = 'none'
+    sigma_beta_from_noise: bool = True
 
     def __post_init__(self) -> None:
         if self.oracle not in ORACLES:
@@ -179,6 +184,9 @@ def make_filter(config: EpisodeConfig, rng: np.random.Generator):
     kwargs = dict(config.filter_overrides)
     if config.num_particles is not None:
         kwargs['num_particles'] = int(config.num_particles)
+    if config.sigma_beta_from_noise and config.noise_deg > 0.0:
+        kwargs.pop('sigma_beta', None)
+        kwargs['sigma_beta_deg'] = float(config.noise_deg)
     fcfg = particle_filter.FilterConfig.from_mapping(kwargs, source='filter_overrides')
     return particle_filter.ParticleFilter(fcfg, rng)
 

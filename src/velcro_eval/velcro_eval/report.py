@@ -47,13 +47,11 @@ ABLATION = (
     ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
      {}),
     ('no initial triangulation', {'explore_until_theta': False}, {}),
+    ('explorations of -30 deg (round 1)', {'explore_dphi_deg': -30.0}, {}),
     ('explorations of -45 deg', {'explore_dphi_deg': -45.0}, {}),
     ('theta walk 6 rad/m (before issue 7)', {}, {'process_theta_per_m': 6.0}),
     ('no look-ahead guard', {'guard_enabled': False}, {}),
-    ('no curvature feed-forward', {}, {'theta_curvature_feedforward': False}),
-    ('no tip_phi_inflation', {}, {'tip_phi_inflation': 0.0}),
-    ('no strap jitter', {}, {'tip_jitter_per_m': 0.0, 'tip_jitter_min': 0.0}),
-    ('no online sigma_1', {}, {'sigma_beta_adaptive': False}),
+    ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
 )
 ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
 
@@ -353,8 +351,7 @@ def build_markdown(doc: dict) -> str:
 def today_configs(planner, filter_params: Dict[str, Any]):
     """Return the configuration before issue 7: the guard and that time's filter additions."""
     paper_planner, _ = paper_exact_configs(planner, filter_params)
-    old = replace(paper_planner, guard_enabled=True, bend_compensation=True,
-                  explore_on_divergence=True)
+    old = replace(paper_planner, guard_enabled=True, explore_on_divergence=True)
     fcfg = FilterConfig.from_mapping(filter_params)
     fcfg = replace(fcfg, decomposition='paper', rotation_update=False, theta_source='fit',
                    process_theta_per_m=6.0, rotation_sigma_tip=0.001)
