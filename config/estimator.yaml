@@ -65,10 +65,12 @@ velcro_estimator:
     # the bounded-curvature smoother of the hinge track
     track:
       window: 6  # samples in the fixed-lag window (the newest ones)
-      min_spacing: 0.004  # a sample closer (in s) to the newest replaces it [m]
+      min_spacing: 0.004  # a sample closer (in s) to the newest is fused with it [m]
+      # so is one closer than this many combined stds (an unresolved chord is noise)
+      resolve_sigmas: 2.0
       curvature_change_std: 15.0  # std of the curvature change between neighbouring segments [1/m]
       # prior std of a segment's curvature [1/m] (flat unless the chords say otherwise)
-      curvature_std: 10.0
+      curvature_std: 20.0
       max_curvature: 40.0  # largest plausible |surface curvature| [1/m] (a 2.5 cm radius)
       extrapolate: 0.5  # share of the newest curvature continued beyond the newest sample
       iterations: 6  # Gauss-Newton iterations

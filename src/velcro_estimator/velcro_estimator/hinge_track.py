@@ -91,12 +91,14 @@ class HingeTrackConfig:
     """Tunables of the hinge-track smoother (SI units)."""
 
     window: int = param(6, 'samples in the fixed-lag window (the newest ones)', low=2, high=50)
-    min_spacing: float = param(0.004, 'a sample closer (in s) to the newest replaces it [m]',
-                               low=0.0, high=0.1)
+    min_spacing: float = param(0.004, 'a sample closer (in s) to the newest is fused with it '
+                               '[m]', low=0.0, high=0.1)
+    resolve_sigmas: float = param(2.0, 'so is one closer than this many combined stds (an '
+                                  'unresolved chord is noise)', low=0.0, high=10.0)
     curvature_change_std: float = param(
         15.0, 'std of the curvature change between neighbouring segments [1/m]', low=1e-3,
         high=1e3)
-    curvature_std: float = param(10.0, "prior std of a segment's curvature [1/m] (flat unless "
+    curvature_std: float = param(20.0, "prior std of a segment's curvature [1/m] (flat unless "
                                  'the chords say otherwise)', low=1e-3, high=1e3)
     max_curvature: float = param(40.0, 'largest plausible |surface curvature| [1/m] '
                                  '(a 2.5 cm radius)', low=1.0, high=1e3)
@@ -110,7 +112,7 @@ class HingeTrackConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int):
                 raise ValueError(f'HingeTrackConfig.{name} must be an int, got {v!r}')
-        checks = {'window': (2, 50), 'min_spacing': (0.0, 0.1),
+        checks = {'window': (2, 50), 'min_spacing': (0.0, 0.1), 'resolve_sigmas': (0.0, 10.0),
                   'curvature_change_std': (1e-3, 1e3), 'curvature_std': (1e-3, 1e3),
                   'max_curvature': (1.0, 1e3),
                   'extrapolate': (0.0, 1.0), 'iterations': (1, 50)}
@@ -122,13 +124,14 @@ class HingeTrackConfig:
 
 @dataclass(frozen=True)
 class TrackFit:
-    """theta (rad) at arc length ``s`` with its std, and the newest curvature (1/m)."""
+    """theta (rad) at arc length ``s`` with its std, the newest curvature and its std (1/m)."""
 
     theta: float
     sigma: float
     curvature: float
     s: float
     samples: int
+    curvature_std: float = 0.0
 
 
 def _sinc(x: np.ndarray) -> np.ndarray:
@@ -165,18 +168,29 @@ class HingeTrack:
         """Return the kept samples as (s, hinge (2,), std) tuples, oldest first."""
         return [(s, h.copy(), sd) for s, h, sd in self._samples]
 
-    def add(self, s: float, hinge, std: float) -> None:
-        """Append a hinge at arc length ``s`` (one within ``min_spacing`` replaces the newest)."""
+    def add(self, s: float, hinge, std: float, same_hinge: bool = False) -> None:
+        """
+        Append a hinge at arc length ``s``, or fuse it with the newest sample.
+
+        Two samples whose separation in s is not resolved by their noise
+        (closer than ``min_spacing`` or ``resolve_sigmas`` times their
+        combined std), or with nothing peeled between them (``same_hinge``,
+        e.g. the rotation back after an exploration), measure practically the
+        same point: their chord would be pure noise, so they are fused
+        (inverse-variance mean of s and H) instead.
+        """
         h = np.asarray(hinge, dtype=float).reshape(2)
         s, std = float(s), float(std)
         if not (np.all(np.isfinite(h)) and math.isfinite(s) and math.isfinite(std) and std > 0.0):
             raise ValueError('HingeTrack.add: s, hinge and std must be finite, std > 0')
-        if self._samples and s < self._samples[-1][0] + self.config.min_spacing:
+        if self._samples:
             s0, h0, sd0 = self._samples[-1]
-            if sd0 < std:
+            gap = max(self.config.min_spacing, self.config.resolve_sigmas * math.hypot(sd0, std))
+            if same_hinge or s - s0 < gap:
+                w0, w1 = sd0 ** -2, std ** -2
+                w = w0 + w1
+                self._samples[-1] = ((w0 * s0 + w1 * s) / w, (w0 * h0 + w1 * h) / w, w ** -0.5)
                 return
-            self._samples[-1] = (max(s, s0), h, std)
-            return
         self._samples.append((s, h, std))
         del self._samples[:-max(self.config.window, 2)]
 
@@ -215,12 +229,15 @@ class HingeTrack:
         if cov is None or not np.all(np.isfinite(theta)):
             return None
         kappa = (theta[-1] - theta[-2]) / ds[-1] if ds[-1] > 0.0 else 0.0
+        var_k = float(cov[-1, -1] + cov[-2, -2] - 2.0 * cov[-1, -2])
+        kappa_std = math.sqrt(max(var_k, 0.0)) / ds[-1] if ds[-1] > 0.0 else math.inf
         s_now = s[-1] if s_now is None else float(s_now)
         ahead = max(s_now - s[-1], 0.0)
         th = theta[-1] + cfg.extrapolate * kappa * ahead
         var = float(cov[-1, -1]) + (cfg.curvature_change_std * ahead) ** 2 * 0.25
         return TrackFit(theta=float(wrap_angle(th)), sigma=math.sqrt(max(var, 0.0)),
-                        curvature=float(kappa), s=s_now, samples=n)
+                        curvature=float(kappa), s=s_now, samples=n,
+                        curvature_std=float(kappa_std))
 
     def _residuals(self, theta, ds, dH, seg_sd):
         cfg = self.config

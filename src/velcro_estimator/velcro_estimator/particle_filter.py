@@ -497,12 +497,13 @@ class ParticleFilter:
         self._reset_episode_state()
 
     def _reset_episode_state(self) -> None:
-        """Reset the per-episode bookkeeping (flags, counters, sigma_1 adaptation)."""
+        """Reset the per-episode bookkeeping (flags, counters)."""
         self._ess = float(self.config.num_particles)
         self._diverged = False
         self._reinitialized = False
         self._num_reinit = 0
         self._peeled_since_tip = True
+        self._peeled_since_track = True
         self._last_tip = None
         self.last_weights = None
 
@@ -623,6 +624,7 @@ class ParticleFilter:
         n = X.shape[0]
         if action.s == PEELING:
             self._peeled_since_tip = True
+            self._peeled_since_track = True
             self._X = self._predict_peel(X, action.alpha, action.d)
         else:
             std = cfg.process_phi_per_rad * abs(action.dphi)
@@ -814,7 +816,9 @@ class ParticleFilter:
         log_lik = -0.5 * ((e0 * e0 + e1 * e1) / var_t + ea * ea / var_a)
         tri = triangulate_rotation(t0, t1, dphi, cfg.rotation_sigma_tip)
         if tri is not None and tri.hinge_std <= cfg.track_max_std:
-            self._track.add(tri.r, tri.hinge, tri.hinge_std)
+            self._track.add(tri.r, tri.hinge, tri.hinge_std,
+                            same_hinge=not self._peeled_since_track)
+            self._peeled_since_track = False
         w, lse, max_ll = self._normalize(log_lik)
         if w is None or max_ll < cfg.rotation_reset_log_likelihood:
             if tri is None or tri.hinge_std > cfg.track_max_std:
@@ -872,7 +876,7 @@ class ParticleFilter:
             if tf is None:
                 return None
             fit = ThetaFit(theta=tf.theta, sigma=tf.sigma, model=TRACK, residual=0.0,
-                           kappa=tf.curvature)
+                           kappa=tf.curvature, kappa_std=tf.curvature_std)
         else:
             hinge = np.mean(self._X[:, [HX, HY]], axis=0)
             fit = self._theta_estimator.fit(hinge)

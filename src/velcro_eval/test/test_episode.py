@@ -132,3 +132,16 @@ def test_guard_switch_and_config_validation():
         EpisodeConfig(num_particles=0)
     with pytest.raises(ValueError, match='method'):
         run_episode(make_scenario('flat', 0, 0), 'oracle', make_rngs(0, 'flat', 0))
+
+
+def test_filter_sigma_beta_follows_the_simulated_noise():
+    from velcro_eval.episode import make_filter
+    rng = np.random.default_rng(0)
+    pf = make_filter(EpisodeConfig(noise_deg=3.0, filter_overrides={'sigma_beta_deg': 1.0}), rng)
+    assert pf.config.sigma_beta == pytest.approx(math.radians(3.0))
+    keep = EpisodeConfig(noise_deg=3.0, sigma_beta_from_noise=False,
+                         filter_overrides={'sigma_beta_deg': 1.0})
+    assert make_filter(keep, rng).config.sigma_beta == pytest.approx(math.radians(1.0))
+    # No noise: sigma_1 must stay > 0, so the parameters' value is kept.
+    exact = EpisodeConfig(noise_deg=0.0, filter_overrides={'sigma_beta_deg': 1.0})
+    assert make_filter(exact, rng).config.sigma_beta == pytest.approx(math.radians(1.0))

@@ -47,11 +47,13 @@ ABLATION = (
     ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
      {}),
     ('no initial triangulation', {'explore_until_theta': False}, {}),
+    ("blind peels at Algorithm 1's theta + 45 deg", {'blind_peel_search': False}, {}),
     ('explorations of -30 deg (round 1)', {'explore_dphi_deg': -30.0}, {}),
-    ('explorations of -45 deg', {'explore_dphi_deg': -45.0}, {}),
-    ('theta walk 6 rad/m (before issue 7)', {}, {'process_theta_per_m': 6.0}),
-    ('no look-ahead guard', {'guard_enabled': False}, {}),
     ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
+    ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
+    ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
+    ('no curvature feed-forward', {}, {'theta_curvature_feedforward': False}),
+    ('no look-ahead guard', {'guard_enabled': False}, {}),
 )
 ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
 
@@ -289,7 +291,9 @@ def build_markdown(doc: dict) -> str:
         'rotation geometry (tips before and after a rotation pin the hinge and r), the '
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
-        'explore every 5 cm or sooner on a bend, -30 deg) and the look-ahead guard. '
+        'peeling in the direction the guard finds least risky over the theta prior, then '
+        'explore every 5 cm or sooner on a curved track, -20 deg) and the look-ahead guard; '
+        "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
         'The seeds tuned on were 11-19; this report uses others.',
@@ -303,7 +307,8 @@ def build_markdown(doc: dict) -> str:
     lines += ['', '### Targets (paper-exact)', '']
     lines += verdict(main_n)
     if doc.get('today'):
-        lines += ['', '### Before issue 7 (guard on, filter additions of that time)', '']
+        lines += ['', "### Before issue 7 (Algorithm 1 with the guard, the paper's filter with "
+                  'its line/arc fit; the bend compensation of that time was removed)', '']
         lines += verdict(doc['today'])
     lines += ['', '### Where the PF heuristic fails', '',
               'Stages: the first two peels (the filter still holds its theta prior), the '
