@@ -11,10 +11,10 @@ velcro_force_loop:
     tare_samples: 100                    # wrench samples averaged into the bias
     tare_service: ''                     # std_srvs/Trigger tare service of the driver (e.g. /io_and_status_controller/zero_ftsensor); empty: average
     stale_timeout: 0.05                  # input older than this stops the primitive [s]
-    path_velocity: 0.1                   # tangential tip velocity limit [m/s]
+    path_velocity: 0.2                   # tangential tip velocity limit [m/s]
     rotation_rate: 0.5                   # angular rate limit of a rotation (the loop tracks hinge error x rate) [rad/s]
-    path_acceleration: 0.5               # tangential tip acceleration limit [m/s^2]
-    path_jerk: 5.0                       # tangential tip jerk limit [m/s^3]
+    path_acceleration: 1.0               # tangential tip acceleration limit [m/s^2]
+    path_jerk: 20.0                      # tangential tip jerk limit [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]
     retension_speed: 0.01                # tip speed of the pull-out that looks for tension when slack [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]
@@ -28,7 +28,7 @@ velcro_force_loop:
     relax_tolerance: 1.0                 # a rotation starts once the tension is within this above the target [N]
     relax_rate: 0.01                     # offset rate limit while relaxing (no overshoot into slack) [m/s]
     relax_timeout: 0.5                   # longest wait for that relaxation before rotating anyway [s]
-    settle_timeout: 0.1                  # longest wait after the trajectory for the command to settle [s]
+    settle_timeout: 0.5                  # longest wait after the trajectory for the command to settle and the tension to return to its band [s]
     relief_distance: 0.005               # move towards the hinge after a force-limit stop [m]
     joint_velocity_limit: 1.0            # joint command velocity limit [rad/s]
     joint_acceleration_limit: 10.0       # joint command acceleration limit [rad/s^2]

@@ -80,14 +80,14 @@ class ForceLoopConfig:
                               '/io_and_status_controller/zero_ftsensor); empty: average')
     stale_timeout: float = param(0.05, 'input older than this stops the primitive [s]',
                                  low=0.001, high=5.0)
-    path_velocity: float = param(0.1, 'tangential tip velocity limit [m/s]', low=1e-4,
+    path_velocity: float = param(0.2, 'tangential tip velocity limit [m/s]', low=1e-4,
                                  high=1.0)
     rotation_rate: float = param(0.5, 'angular rate limit of a rotation about the hinge '
                                  '(the tautness loop tracks hinge error x rate) [rad/s]',
                                  low=0.01, high=10.0)
-    path_acceleration: float = param(0.5, 'tangential tip acceleration limit [m/s^2]',
+    path_acceleration: float = param(1.0, 'tangential tip acceleration limit [m/s^2]',
                                      low=1e-3, high=20.0)
-    path_jerk: float = param(5.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
+    path_jerk: float = param(20.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
     retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
@@ -117,8 +117,9 @@ class ForceLoopConfig:
                               low=1e-4, high=0.5)
     relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
                                  'anyway [s]', low=0.0, high=10.0)
-    settle_timeout: float = param(0.1, 'longest wait after the trajectory for the joint '
-                                  'command to catch up before the primitive ends [s]',
+    settle_timeout: float = param(0.5, 'longest wait after the trajectory for the joint '
+                                  'command to catch up and the tension to return to its band '
+                                  '(then the primitive ends, taut or not) [s]',
                                   low=0.0, high=10.0)
     relief_distance: float = param(0.005, 'move towards the hinge after a force-limit stop [m]',
                                    low=0.0, high=0.05)
@@ -653,7 +654,19 @@ class ForceLoop:
                 self._travel = 0.0
                 self.state = RETENSIONING
                 return CycleOutput(q, None, self._feedback(1.0, tension))
-            if self._settled() or t > self._traj.duration + cfg.settle_timeout:
+            # End taut, so the estimator's dwell sees a strap it can measure: a rotation
+            # about a wrong hinge may end slack or pulled; the regulation goes on until the
+            # tension is back in the band it tracks (a peel: merely taut).
+            if goal.type == NON_PEELING:
+                # Half-way between the threshold and the target at least: a strap that
+                # ends barely taut goes slack in the dwell as the arm catches up.
+                margin = 0.5 * (cfg.target_tension - cfg.tension_threshold)
+                in_band = abs(tension - cfg.target_tension) <= margin
+            else:
+                in_band = tension > cfg.tension_threshold
+            self._above = self._above + 1 if in_band else 0
+            held = self._above * cfg.dt >= cfg.pretension_hold
+            if (self._settled() and held) or t > self._traj.duration + cfg.settle_timeout:
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
 

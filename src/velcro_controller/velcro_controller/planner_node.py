@@ -17,6 +17,7 @@ primitive (tare, then pull along phi0 until taut) and an INITIALIZE request.
 
 from dataclasses import replace
 import threading
+import time
 from typing import Optional
 
 import numpy as np
@@ -34,13 +35,16 @@ from velcro_estimator.conversions import estimate_from_msg, particles_from_cloud
 from velcro_estimator.ros_params import declare_config
 from velcro_estimator.strap_model import HX, HY, R
 from velcro_msgs.action import ExecutePrimitive, PeelEpisode
-from velcro_msgs.msg import FilterStep, ParticleCloud, PeelingEstimate, StrapState
+from velcro_msgs.msg import (FilterStep, MotionPrimitive, ParticleCloud, PeelingEstimate,
+                             StrapState)
 
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 BEST_EFFORT = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
 METHODS = ('pf_heuristic', 'full_obs')
+PRIMITIVE_NAMES = {MotionPrimitive.PEELING: 'peel', MotionPrimitive.NON_PEELING: 'rotate',
+                   MotionPrimitive.PRETENSION: 'pretension'}
 
 
 class EpisodeAborted(RuntimeError):
@@ -64,6 +68,7 @@ class PlannerNode(Node):
         self.truth_count = 0
         self.busy = False
         self.seq = 0
+        self.timing = {}         # where an episode's wall time went [s], logged at its end
         self.step_pub = self.create_publisher(FilterStep, '/velcro/filter_step', RELIABLE)
         self.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED,
                                  callback_group=group)
@@ -129,6 +134,8 @@ class PlannerNode(Node):
     def _execute(self, goal_handle) -> PeelEpisode.Result:
         goal = goal_handle.request
         result = PeelEpisode.Result()
+        self.timing = {}
+        start = time.monotonic()
         try:
             self._run(goal_handle, goal, result)
         except EpisodeAborted as err:
@@ -141,10 +148,16 @@ class PlannerNode(Node):
             goal_handle.succeed()
         else:
             goal_handle.abort()
+        wall = time.monotonic() - start
+        spent = ', '.join(f'{k} {v:.1f}' for k, v in sorted(self.timing.items()))
         self.get_logger().info(
             f'episode ended: success={result.success} reason={result.failure_reason!r} '
-            f'E={result.total_cost:.1f} steps={result.steps}')
+            f'E={result.total_cost:.1f} steps={result.steps}; wall {wall:.1f} s: {spent}, '
+            f'planning and the rest {wall - sum(self.timing.values()):.1f}')
         return result
+
+    def _spent(self, what: str, since: float) -> None:
+        self.timing[what] = self.timing.get(what, 0.0) + time.monotonic() - since
 
     def _run(self, goal_handle, goal, result) -> None:
         settings = self.settings
@@ -246,6 +259,7 @@ class PlannerNode(Node):
         """Send one ExecutePrimitive goal and wait for its result (cancel passes through)."""
         if not self.primitive_client.wait_for_server(timeout_sec=5.0):
             raise EpisodeAborted('force_loop_unavailable')
+        since = time.monotonic()
         handle = self._wait(self.primitive_client.send_goal_async(goal_msg), 5.0, 'primitive')
         if not handle.accepted:
             raise EpisodeAborted('primitive_rejected')
@@ -263,10 +277,12 @@ class PlannerNode(Node):
                 raise EpisodeAborted('primitive_timeout')
         if canceled:
             raise EpisodeAborted('canceled')
+        self._spent(PRIMITIVE_NAMES.get(goal_msg.primitive.type, 'primitive'), since)
         return conversions.outcome_from_result(result_future.result().result)
 
     def _filter_step(self, plan) -> Belief:
         """Publish a FilterStep (INITIALIZE when ``plan`` is None) and wait for its estimate."""
+        since = time.monotonic()
         with self.cond:
             self.seq += 1
             seq = self.seq
@@ -281,6 +297,7 @@ class PlannerNode(Node):
             self.cond.wait_for(lambda: seq in self.clouds, self.settings.cloud_wait)
             estimate = self.estimates[seq]
             cloud = self.clouds.get(seq)
+        self._spent('estimate', since)
         particles = particles_from_cloud(cloud) if cloud is not None else None
         if cloud is None:
             self.get_logger().warn(f'no particle cloud for step {seq}: the guard plans on the '
