@@ -45,6 +45,10 @@ METHODS = ('full_obs', 'pf_heuristic')
 #: exploration); 'theta_all': theta after every action; 'hinge': the hinge
 #: position and r after every action.
 ORACLES = ('none', 'theta_f3', 'theta_all', 'hinge')
+#: How a rotation is executed: about the true hinge (the paper's ideal action), or about
+#: the estimated hinge with the strap kept taut (what the force loop does on an arm; the
+#: filter still models a rotation about the true hinge).
+EXECUTIONS = ('ideal', 'estimated_hinge')
 FAILURE_REASONS = ('forbidden_zone', 'max_steps', 'slack', 'filter_diverged')
 STREAMS = ('scenario', 'sim', 'filter', 'planner')
 
@@ -68,6 +72,7 @@ class EpisodeConfig:
         sim_overrides: extra ``SimConfig`` fields (e.g. tip noise).
         filter_overrides: extra ``FilterConfig`` fields.
         oracle: a diagnostic of :data:`ORACLES` ('none' for the method).
+        execution: how rotations are executed, one of :data:`EXECUTIONS`.
     """
 
     noise_deg: float = 1.0
@@ -82,8 +87,12 @@ class EpisodeConfig:
     sim_overrides: Dict[str, Any] = field(default_factory=dict)
     filter_overrides: Dict[str, Any] = field(default_factory=dict)
     oracle: str = 'none'
+    execution: str = 'ideal'
 
     def __post_init__(self) -> None:
+        if self.execution not in EXECUTIONS:
+            raise ValueError(f'EpisodeConfig.execution must be one of {EXECUTIONS}, '
+                             f'got {self.execution!r}')
         if self.oracle not in ORACLES:
             raise ValueError(f'EpisodeConfig.oracle must be one of {ORACLES}, '
                              f'got {self.oracle!r}')
@@ -247,10 +256,18 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
                   None if first is None else first.std, 1, 'start', None, 0.0,
                   pf.particles if use_pf else None)
 
+    belief = {'last': begin if use_pf else None}
+    about_estimate = use_pf and config.execution != 'ideal'
+
     def execute(plan) -> Outcome:
         action = plan.action
         if action.s == 0:
             motion = sim.move_tip(action.alpha, action.d)
+        elif about_estimate:
+            centre = np.asarray(belief['last'].estimate.mean, dtype=float)[[HX, HY]]
+            motion = sim.rotate_about_hinge(
+                rotation_about(np.asarray(sim.tip, dtype=float), centre,
+                               np.asarray(sim.hinge, dtype=float), action.dphi))
         else:
             motion = sim.rotate_about_hinge(action.dphi)
         finished = bool(motion.finished) or bool(sim.finished)
@@ -268,7 +285,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
                     StepObservation(np.asarray(obs.tip, dtype=float), float(obs.beta),
                                     bool(getattr(obs, 'taut', True))))
         _apply_oracle(pf, config.oracle, plan, outcome.truth)
-        return Belief(pf.estimate(), pf.particles)
+        belief['last'] = Belief(pf.estimate(), pf.particles)
+        return belief['last']
 
     err_h: List[float] = []
     err_th: List[float] = []
@@ -346,6 +364,20 @@ def _apply_oracle(pf, oracle: str, plan, truth) -> None:
         X[:, HY] = truth[HY]
         X[:, R] = truth[R]
     pf.set_particles(X)
+
+
+def rotation_about(tip, centre, hinge, dphi: float) -> float:
+    """
+    Return the angle about ``hinge`` of turning ``tip`` by ``dphi`` about ``centre``.
+
+    The tautness loop keeps the strap taut, so the tip ends on the ray from the
+    true hinge through the nominal end point centre + Rot(dphi) (tip - centre).
+    """
+    cos, sin = math.cos(dphi), math.sin(dphi)
+    v = tip - centre
+    end = centre + np.array([cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]])
+    a, b = tip - hinge, end - hinge
+    return math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
 
 
 def _wrap(angle: float) -> float:

@@ -39,7 +39,7 @@ from velcro_controller.planner import load_planner_yaml, PlannerConfig
 from velcro_estimator.strap_model import CostWeights
 
 from velcro_eval.episode import (
-    EpisodeConfig, FAILURE_REASONS, make_rngs, METHODS, ORACLES, run_episode)
+    EpisodeConfig, EXECUTIONS, FAILURE_REASONS, make_rngs, METHODS, ORACLES, run_episode)
 
 PAPER_SHAPES = ('flat', 'arc', 'corner')
 DEFAULT_PLANNER_YAML = os.path.join('config', 'planner.yaml')
@@ -355,6 +355,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--oracle', choices=ORACLES, default='none',
                    help='diagnostic only: give the filter part of the truth (theta where F3 '
                         'runs, theta after every action, or the hinge); default none')
+    p.add_argument('--execution', choices=EXECUTIONS, default='ideal',
+                   help='rotations about the true hinge (ideal, the paper), or about the '
+                        'estimated hinge with the strap kept taut, as the force loop does '
+                        '(estimated_hinge)')
     p.add_argument('--methods', default=','.join(METHODS),
                    help='comma-separated methods (default full_obs,pf_heuristic)')
     p.add_argument('--planner-config', metavar='FILE',
@@ -472,7 +476,7 @@ def resolve(args: argparse.Namespace) -> Dict[str, Any]:
     config = EpisodeConfig(noise_deg=args.noise_deg, num_particles=args.particles,
                            planner=planner, weights=CostWeights(args.c1, args.c2),
                            max_steps=args.max_steps, filter_overrides=filter_params,
-                           oracle=args.oracle)
+                           oracle=args.oracle, execution=args.execution)
     return {'shapes': shapes, 'methods': methods, 'scenarios': file_scenarios,
             'config': config, 'plot_episodes': plot_eps}
 
@@ -489,6 +493,7 @@ def config_dict(args: argparse.Namespace, resolved: Dict[str, Any], workers: int
         'weights': asdict(cfg.weights), 'planner': asdict(cfg.planner),
         'filter_overrides': dict(cfg.filter_overrides),
         'oracle': cfg.oracle,
+        'execution': cfg.execution,
         'diagnostic_only': cfg.oracle != 'none',
     }
 
