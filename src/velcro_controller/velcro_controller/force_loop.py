@@ -314,6 +314,11 @@ class ForceLoop:
         """Return True while a primitive runs."""
         return self.state != IDLE
 
+    @property
+    def goal(self) -> Optional[Goal]:
+        """Return what the running primitive was asked to do (None when idle)."""
+        return self._goal if self.busy else None
+
     def _reset_primitive(self) -> None:
         self._traj: Optional[TipTrajectory] = None
         self._t0 = 0.0

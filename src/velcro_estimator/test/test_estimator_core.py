@@ -97,3 +97,32 @@ def test_update_before_initialize_is_refused(arm):
         core.request(0.0, 1, UPDATE, Action(0.0, 0.0, 1, 0.1), ('F1',))
     with pytest.raises(ValueError, match='unknown filter update'):
         core.request(0.0, 1, INITIALIZE, None, ('F9',))
+
+
+def test_the_taut_path_between_steps_measures_a_rotation(arm):
+    """A rotation about a wrong centre: the node's path fit gives the angle turned."""
+    core = make_core(arm)
+    names = list(GeometryConfig().joints)
+    core.request(0.0, 1, INITIALIZE, None)
+    core.poll(feed(core, arm, 0.0))
+    # Turn the wrist joint: the tip runs on a circle about the joint axis' trace in
+    # the plane, which plays the hinge here; the wrench keeps pointing at it.
+    t, taut_before = 1.0, core.pf.last_tip
+    assert taut_before is not None
+    for k in range(200):
+        q = Q0.copy()
+        q[0] += math.radians(-20.0) * k / 199
+        core.on_joint_state(names, list(q))
+        core.on_wrench(t, 'tool0', tool_force(arm, 2.0, PHI_TRUE + math.pi))
+        t += 0.006
+    core.request(t, 2, UPDATE, Action(0.0, 0.0, 1, math.radians(-25.0)), ('F1', 'F2'))
+    done = core.poll(feed(core, arm, t))
+    assert np.linalg.norm(done.observation.tip - taut_before) > 0.05
+    # The angle turned about the circle's centre (-20 deg), not the commanded -25 deg.
+    assert done.observation.executed_dphi == pytest.approx(math.radians(-20.0), abs=1e-3)
+    off = make_core(arm, rotation_path_fit=False)
+    off.request(0.0, 1, INITIALIZE, None)
+    off.poll(feed(off, arm, 0.0))
+    off.on_wrench(0.5, 'tool0', tool_force(arm, 2.0, PHI_TRUE + math.pi))
+    off.request(1.0, 2, UPDATE, Action(0.0, 0.0, 1, math.radians(-25.0)), ('F1', 'F2'))
+    assert off.poll(feed(off, arm, 1.0)).observation.executed_dphi is None

@@ -10,7 +10,8 @@ from velcro_estimator.filter_step import filter_step, initialize, StepObservatio
 from velcro_estimator.hinge_track import HingeTrack, HingeTrackConfig, triangulate_rotation
 from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
 from velcro_estimator.strap_model import (
-    Action, expected_beta, HX, HY, R, rotate_transition, tip_position, wrap_angle)
+    Action, expected_beta, HX, HY, PHI as PHI_COLUMN, R, rotate_transition, tip_position,
+    wrap_angle)
 
 
 def _tips(hinge, r, phi, dphi):
@@ -150,3 +151,69 @@ def test_rotation_update_off_leaves_r_to_the_prior():
     filter_step(pf, Action.rotate(dphi), ('F1', 'F2'), False,
                 StepObservation(tip_position(after), expected_beta(after)))
     assert abs(pf.estimate().r - truth[R]) > 0.005      # one tip cannot see r
+
+
+def _turn_about(tip, centre, dphi):
+    c, s = math.cos(dphi), math.sin(dphi)
+    v = np.asarray(tip) - centre
+    return centre + np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+@pytest.mark.parametrize('error', [(0.0, 0.0), (0.01, 0.0), (0.0, 0.01), (-0.007, -0.007)])
+@pytest.mark.parametrize('dphi', [math.radians(-30.0), math.radians(12.0)])
+def test_path_fit_measures_the_angle_turned_about_the_true_hinge(error, dphi):
+    # The arm turns about a wrong centre and the strap stays taut: the tip runs
+    # on the true circle and ends on the ray through the nominal end point.
+    hinge, r, phi0 = np.array([0.05, -0.02]), 0.2, math.radians(100.0)
+    t0 = hinge + r * np.array([math.cos(phi0), math.sin(phi0)])
+    end = _turn_about(t0, hinge + np.asarray(error), dphi)
+    a, b = t0 - hinge, end - hinge
+    turned = math.atan2(a[0] * b[1] - a[1] * b[0], a @ b)
+    angles = phi0 + turned * np.linspace(0.0, 1.0, 200)
+    path = hinge + r * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    t1 = path[-1].copy()
+    # 0.1 mm scatter (seeded) on 200 samples: the angle is found within 0.3 deg
+    # (the centre of a 12 deg arc of 0.2 m is known to about a millimetre).
+    path += 1e-4 * np.random.default_rng(3).standard_normal(path.shape)
+    fitted = hinge_track_rotation(path, t0, t1, dphi)
+    assert fitted is not None
+    assert abs(math.degrees(fitted - turned)) < 0.3
+    if error != (0.0, 0.0) and abs(dphi) > 0.5:
+        # An exploration about a centre 1 cm off: the commanded angle is further off.
+        assert abs(fitted - turned) < abs(dphi - turned)
+
+
+def hinge_track_rotation(path, t0, t1, dphi):
+    from velcro_estimator.hinge_track import rotation_from_path
+    return rotation_from_path(path, t0, t1, dphi, sigma=2e-4)
+
+
+def test_path_fit_refuses_what_is_no_arc_about_a_hinge():
+    hinge, r = np.zeros(2), 0.2
+    angles = np.linspace(1.5, 1.0, 100)
+    arc = hinge + r * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    t0, t1 = arc[0], arc[-1]
+    assert hinge_track_rotation(arc, t0, t1, -0.5) is not None
+    assert hinge_track_rotation(arc[:3], t0, t1, -0.5) is None           # too few samples
+    assert hinge_track_rotation(arc, t0, t1, 0.5) is None                # wrong sense
+    assert hinge_track_rotation(arc, t0, t1, -1.5) is None               # far from commanded
+    assert hinge_track_rotation(arc, t0, t1, -0.05) is None              # too short a turn
+    wobbly = arc + 0.003 * np.random.default_rng(0).standard_normal(arc.shape)
+    assert hinge_track_rotation(wobbly, t0, t1, -0.5) is None            # slack or peeling
+    line = np.stack([np.linspace(0, 0.1, 50), np.zeros(50)], axis=1)
+    assert hinge_track_rotation(line, line[0], line[-1], -0.5) is None   # collinear
+
+
+def test_filter_step_rotates_by_the_executed_angle():
+    hinge, r, phi = np.array([0.0, 0.0]), 0.2, math.radians(100.0)
+    pf = ParticleFilter(FilterConfig(num_particles=300), np.random.default_rng(0))
+    t0 = hinge + r * np.array([math.cos(phi), math.sin(phi)])
+    initialize(pf, StepObservation(t0, phi - math.pi))
+    before = pf.particles[:, PHI_COLUMN].copy()
+    executed = math.radians(-27.0)
+    t1 = hinge + r * np.array([math.cos(phi + executed), math.sin(phi + executed)])
+    filter_step(pf, Action(0.0, 0.0, 1, math.radians(-30.0)), (), False,
+                StepObservation(t1, phi + executed - math.pi, True, executed))
+    turned = wrap_angle(pf.particles[:, PHI_COLUMN] - before)
+    # process noise: process_phi_per_rad x |dphi| per particle, well under 1.5 deg.
+    assert abs(math.degrees(np.median(turned) - executed)) < 1.5

@@ -12,6 +12,11 @@ action and the listed updates -- or initializes the filter.  Averaging the
 dwell removes the sensor's white noise; a direction error that persists over
 the primitive is what the filter's sigma_1 (eq. 5) models.
 
+Between steps (while a primitive executes) it keeps the taut tips: the force
+loop turns a rotation about the estimated hinge while it keeps the strap taut,
+so that path is an arc about the true hinge, and a circle fit to it gives the
+angle actually turned there (``rotation_path_fit``, beyond the paper).
+
 Samples with NaN/Inf, or joint states missing a configured joint, are dropped
 and counted, never used.  A dwell that collects too few samples within
 ``dwell_timeout`` fails (:class:`DwellTimeout`): no estimate is invented.
@@ -19,20 +24,24 @@ and counted, never used.  A dwell that collects too few samples within
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import Dict, Optional, Sequence
+from typing import Deque, Dict, Optional, Sequence
 
 import numpy as np
 
 from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
 from velcro_estimator.filter_step import (
     check_updates, filter_step, initialize, StepObservation)
+from velcro_estimator.hinge_track import rotation_from_path
 from velcro_estimator.params import param
 from velcro_estimator.particle_filter import Estimate, ParticleFilter
 from velcro_estimator.strap_model import Action
 
 INITIALIZE, UPDATE = 0, 1
+PATH_RATE = 200.0        # [Hz] tip samples kept for a rotation's path fit
+PATH_SECONDS = 30.0      # [s] the longest primitive whose path is kept whole
 
 
 @dataclass(frozen=True)
@@ -50,6 +59,12 @@ class EstimatorNodeConfig:
                                      high=100.0)
     seed: int = param(0, 'seed of the filter random stream (-1: from the OS)', low=-1,
                       high=2 ** 31 - 1)
+    rotation_path_fit: bool = param(True, 'measure the angle a rotation turned about the true '
+                                    'hinge from its taut tip path (the force loop turns '
+                                    'about the estimated hinge)')
+    path_sigma: float = param(2e-4, "radial scatter of a taut tip path (the tautness loop's "
+                              'tension error over the strap stiffness) [m]', low=1e-6,
+                              high=0.01)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.dwell_duration) and 0.0 <= self.dwell_duration <= 5.0):
@@ -78,6 +93,7 @@ class Request:
     start: float
     forces: list = field(default_factory=list)
     tips: list = field(default_factory=list)
+    path: Optional[np.ndarray] = None      # taut tips (K, 2) of the primitive before it
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +119,10 @@ class EstimatorCore:
         self.pending: Optional[Request] = None
         self.dropped = {'wrench': 0, 'joint_state': 0}
         self.last_seq = 0
+        # Taut tips while no step is pending (a primitive executes), for the rotation's
+        # path fit; at most PATH_RATE per second, the last PATH_SECONDS.
+        self._path: Deque[np.ndarray] = deque(maxlen=int(PATH_RATE * PATH_SECONDS))
+        self._path_time = -math.inf
 
     # -- inputs ----------------------------------------------------------------------------
     def on_joint_state(self, names: Sequence[str], positions: Sequence[float]) -> bool:
@@ -127,7 +147,12 @@ class EstimatorCore:
             self.dropped['wrench'] += 1
             return False
         request = self.pending
-        if request is None or now < request.start or self.q is None:
+        if self.q is None:
+            return True
+        in_dwell = request is not None and now >= request.start
+        on_path = request is None and self.config.rotation_path_fit and \
+            now - self._path_time >= 1.0 / PATH_RATE
+        if not (in_dwell or on_path):
             return True
         try:
             plane_force = self.arm.force_in_plane(
@@ -135,8 +160,13 @@ class EstimatorCore:
         except ValueError:
             self.dropped['wrench'] += 1
             return False
-        request.forces.append(plane_force)
-        request.tips.append(self.arm.tip_plane(self.q))
+        tip = self.arm.tip_plane(self.q)
+        if in_dwell:
+            request.forces.append(plane_force)
+            request.tips.append(tip)
+        elif float(np.hypot(*plane_force)) >= self.config.tension_threshold:
+            self._path.append(tip)
+            self._path_time = now
         return True
 
     # -- requests --------------------------------------------------------------------------
@@ -149,9 +179,12 @@ class EstimatorCore:
             raise ValueError('an UPDATE needs the executed action')
         if mode == UPDATE and not self.pf.initialized:
             raise ValueError('UPDATE before INITIALIZE: the filter is not initialized')
+        path = np.array(self._path) if self._path else np.zeros((0, 2))
+        self._path.clear()
         self.pending = Request(seq=int(seq), mode=mode, action=action,
                                updates=check_updates(updates),
-                               run_theta_estimator=bool(run_theta_estimator), start=now)
+                               run_theta_estimator=bool(run_theta_estimator), start=now,
+                               path=path)
 
     def poll(self, now: float) -> Optional[Completed]:
         """Finish the pending step once its dwell is complete; raise DwellTimeout if late."""
@@ -172,7 +205,15 @@ class EstimatorCore:
         force = np.mean(np.asarray(request.forces), axis=0)
         tip = np.mean(np.asarray(request.tips), axis=0)
         beta, tension = beta_and_tension(force)
-        obs = StepObservation(tip=tip, beta=beta, taut=tension >= cfg.tension_threshold)
+        taut = tension >= cfg.tension_threshold
+        executed = None
+        action = request.action
+        before = self.pf.last_tip if self.pf.initialized else None
+        if (cfg.rotation_path_fit and request.mode == UPDATE and not action.is_peeling
+                and taut and before is not None):
+            executed = rotation_from_path(request.path, before, tip, action.dphi,
+                                          cfg.path_sigma)
+        obs = StepObservation(tip=tip, beta=beta, taut=taut, executed_dphi=executed)
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)
         else:

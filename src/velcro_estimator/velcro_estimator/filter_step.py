@@ -17,7 +17,7 @@ place that maps the planner's update list onto the filter, so the evaluation
   which is where the rotation started.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
 import numpy as np
@@ -31,11 +31,19 @@ UPDATES = (F1, F2, F3)
 
 @dataclass(frozen=True, eq=False)
 class StepObservation:
-    """The observation at the end of a primitive: tip (2,) [m], beta [rad], taut."""
+    """
+    The observation at the end of a primitive: tip (2,) [m], beta [rad], taut.
+
+    ``executed_dphi`` [rad]: the angle a rotation actually turned about the
+    hinge, measured from its tip path
+    (:func:`velcro_estimator.hinge_track.rotation_from_path`); None: the
+    commanded angle (the ideal execution about the true hinge).
+    """
 
     tip: np.ndarray
     beta: float
     taut: bool = True
+    executed_dphi: Optional[float] = None
 
 
 def check_updates(updates: Sequence[str]) -> tuple:
@@ -60,6 +68,8 @@ def filter_step(pf: ParticleFilter, action: Action, updates: Sequence[str],
     z = None
     tip = np.asarray(obs.tip, dtype=float)
     before = pf.last_tip
+    if not action.is_peeling and obs.executed_dphi is not None:
+        action = replace(action, dphi=float(obs.executed_dphi))
     pf.predict(action)
     for update in updates:
         if update == F1 and obs.taut:

@@ -51,6 +51,42 @@ class Triangulation:
     r_std: float
 
 
+def rotation_from_path(path, tip_before, tip_after, dphi: float, sigma: float,
+                       min_span: float = math.radians(5.0)) -> Optional[float]:
+    """
+    Return the angle a rotation turned about the true hinge, from its tip path.
+
+    An arm turns the tip about the hinge it was given (an estimate), and the
+    tautness loop keeps the strap taut, so the tip runs on the circle of radius
+    r about the true hinge whatever the estimate's error, but the angle it
+    sweeps there is not the commanded ``dphi``.  A circle fit
+    (:func:`velcro_estimator.theta_estimator.fit_circle`) to the taut tips
+    ``path`` (K, 2) sampled during the rotation finds the centre; the angle
+    between ``tip_before`` and ``tip_after`` seen from it is returned.  None when the fit
+    fails, its rms residual exceeds 4 ``sigma`` (the radial scatter of a taut
+    tip [m]: a slack or peeling path is no circle about the hinge), the swept
+    angle is under ``min_span`` (a short arc fixes no centre), or it differs
+    from ``dphi`` in sign or by more than half of it.
+    """
+    from velcro_estimator.theta_estimator import fit_circle
+    t0 = np.asarray(tip_before, dtype=float).reshape(2)
+    t1 = np.asarray(tip_after, dtype=float).reshape(2)
+    points = np.asarray(path, dtype=float).reshape(-1, 2)
+    if abs(dphi) < min_span or len(points) < 5 or not np.all(np.isfinite(points)):
+        return None
+    fit = fit_circle(points, np.ones(len(points)))
+    if fit is None:
+        return None
+    centre, _, rms, _ = fit
+    if rms > 4.0 * sigma:
+        return None
+    a, b = t0 - centre, t1 - centre
+    swept = math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
+    if abs(swept) < min_span or swept * dphi <= 0.0 or abs(swept - dphi) > 0.5 * abs(dphi):
+        return None
+    return swept
+
+
 def triangulate_rotation(tip_before, tip_after, dphi: float,
                          sigma_tip: float) -> Optional[Triangulation]:
     """

@@ -36,7 +36,9 @@ import zlib
 import numpy as np
 from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop, StepRecord
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
+from velcro_estimator.estimator_core import EstimatorNodeConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
+from velcro_estimator.hinge_track import rotation_from_path
 from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA
 
 METHODS = ('full_obs', 'pf_heuristic')
@@ -45,6 +47,7 @@ METHODS = ('full_obs', 'pf_heuristic')
 #: exploration); 'theta_all': theta after every action; 'hinge': the hinge
 #: position and r after every action.
 ORACLES = ('none', 'theta_f3', 'theta_all', 'hinge')
+PATH_SIGMA = EstimatorNodeConfig().path_sigma
 #: How a rotation is executed: about the true hinge (the paper's ideal action), or about
 #: the estimated hinge with the strap kept taut (what the force loop does on an arm; the
 #: filter still models a rotation about the true hinge).
@@ -73,6 +76,9 @@ class EpisodeConfig:
         filter_overrides: extra ``FilterConfig`` fields.
         oracle: a diagnostic of :data:`ORACLES` ('none' for the method).
         execution: how rotations are executed, one of :data:`EXECUTIONS`.
+        path_fit: with 'estimated_hinge', measure the executed angle from the tip
+            path as the estimator node does (``EstimatorNodeConfig.rotation_path_fit``).
+        path_noise: radial scatter of that path [m] (the tautness loop's error).
     """
 
     noise_deg: float = 1.0
@@ -88,6 +94,8 @@ class EpisodeConfig:
     filter_overrides: Dict[str, Any] = field(default_factory=dict)
     oracle: str = 'none'
     execution: str = 'ideal'
+    path_fit: bool = True
+    path_noise: float = 1e-4
 
     def __post_init__(self) -> None:
         if self.execution not in EXECUTIONS:
@@ -256,8 +264,9 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
                   None if first is None else first.std, 1, 'start', None, 0.0,
                   pf.particles if use_pf else None)
 
-    belief = {'last': begin if use_pf else None}
+    belief = {'last': begin if use_pf else None, 'path': np.zeros((0, 2))}
     about_estimate = use_pf and config.execution != 'ideal'
+    path_rng = np.random.default_rng(rngs['sim'].integers(2 ** 32)) if about_estimate else None
 
     def execute(plan) -> Outcome:
         action = plan.action
@@ -268,6 +277,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
             motion = sim.rotate_about_hinge(
                 rotation_about(np.asarray(sim.tip, dtype=float), centre,
                                np.asarray(sim.hinge, dtype=float), action.dphi))
+            tips = np.asarray(motion.tips, dtype=float)[1:-1]
+            belief['path'] = tips + config.path_noise * path_rng.standard_normal(tips.shape)
         else:
             motion = sim.rotate_about_hinge(action.dphi)
         finished = bool(motion.finished) or bool(sim.finished)
@@ -281,9 +292,15 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
 
     def estimate(plan, outcome: Outcome) -> Belief:
         obs = sim.observe()
+        tip = np.asarray(obs.tip, dtype=float)
+        taut = bool(getattr(obs, 'taut', True))
+        executed = None
+        if about_estimate and config.path_fit and not plan.action.is_peeling and taut \
+                and pf.last_tip is not None:
+            executed = rotation_from_path(belief['path'], pf.last_tip, tip, plan.action.dphi,
+                                          PATH_SIGMA)
         filter_step(pf, plan.action, plan.updates, plan.run_theta_estimator,
-                    StepObservation(np.asarray(obs.tip, dtype=float), float(obs.beta),
-                                    bool(getattr(obs, 'taut', True))))
+                    StepObservation(tip, float(obs.beta), taut, executed))
         _apply_oracle(pf, config.oracle, plan, outcome.truth)
         belief['last'] = Belief(pf.estimate(), pf.particles)
         return belief['last']

@@ -1,0 +1,292 @@
+# Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
+"""
+The node graph's cores in one process, on a simulated clock (no ROS, no DDS).
+
+``python -m velcro_eval.loop_sim [--shapes flat,arc,corner] [--episodes N]
+[--seed S] [--params FILE ...] [--json OUT]`` runs what ``./velcro demo``
+runs -- the sim world (:mod:`velcro_sim.sim_world`), the tautness force loop
+(:mod:`velcro_controller.force_loop`), the estimator's dwell and filter step
+(:mod:`velcro_estimator.estimator_core`) and Algorithm 1 through
+:func:`velcro_controller.peeling_loop.run_loop` -- with the same parameter
+files and placement, but ticking all of them at the control rate of one
+simulated clock.  Commands reach the arm ``delay`` cycles late (the graph's
+DDS and scheduling), and every step waits ``overhead`` seconds between the
+estimate and the next primitive (planning and messages).
+
+It isolates what the graph adds to the ideal evaluation (compliance, the
+force loop's execution about the estimated hinge, the dwell's noise) from
+what DDS and the operating system add, deterministically, and faster than
+real time.  The episode's ``wall_s`` is simulated time: what the graph would
+take on an unloaded machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import deque
+import json
+import math
+import sys
+import time
+from typing import Any, Dict, List, Sequence
+
+import numpy as np
+from velcro_controller import conversions
+from velcro_controller.force_loop import (
+    ForceLoop, ForceLoopConfig, Goal, JointSample, NON_PEELING, PEELING, PRETENSION,
+    WrenchSample)
+from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
+from velcro_controller.planner import HeuristicPlanner, PlannerConfig
+from velcro_controller.planner_config import PlannerNodeConfig
+from velcro_estimator import params
+from velcro_estimator.estimator_core import (
+    EstimatorCore, EstimatorNodeConfig, INITIALIZE, UPDATE)
+from velcro_estimator.geometry import GeometryConfig
+from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
+from velcro_estimator.strap_model import HX, HY, path_cost, THETA, wrap_angle
+from velcro_eval.graph import config_dir, GEOMETRY_FILE
+from velcro_sim.sim_world import select_scenario, SimNodeConfig, SimWorld
+
+
+class EpisodeTimeout(RuntimeError):
+    """A primitive or a dwell ran past its simulated time limit."""
+
+
+def _load(cls, files: Sequence[str], node: str, **fixed):
+    """Load ``cls`` as ``node`` reads it from ``files`` (later files win, as --params-file)."""
+    values: Dict[str, Any] = {}
+    for path in files:
+        try:
+            values.update(params.read_params_file(path, [node]))
+        except ValueError as err:
+            if 'no section' not in str(err):
+                raise
+    names = set(params.to_params(cls()))
+    values.update(fixed)
+    return params.from_params(cls, {k: v for k, v in values.items() if k in names})
+
+
+class GraphSim:
+    """The four nodes' cores on one clock (see the module docstring)."""
+
+    def __init__(self, shape: str, seed: int, index: int, extra: Sequence[str] = (),
+                 delay: int = 2, overhead: float = 0.03) -> None:
+        from velcro_eval.evaluate import make_scenario
+        from velcro_eval.placement import episode_tips, fit_placement
+
+        folder = config_dir()
+
+        def files(own: str) -> List[str]:
+            return [str(folder / GEOMETRY_FILE), str(folder / own)] + list(extra)
+
+        origin, rpy, _ = fit_placement(episode_tips(make_scenario(shape, seed, index), seed,
+                                                    shape, index))
+        self.geometry = _load(GeometryConfig, files('sim.yaml'), 'velcro_sim',
+                              plane_origin=list(origin), plane_rpy=list(rpy))
+        self.sim_config = _load(SimNodeConfig, files('sim.yaml'), 'velcro_sim', shape=shape,
+                                seed=seed, index=index)
+        self.loop_config = _load(ForceLoopConfig, files('force_loop.yaml'), 'velcro_force_loop')
+        self.settings = _load(EstimatorNodeConfig, files('estimator.yaml'), 'velcro_estimator')
+        filter_config = _load(FilterConfig, files('estimator.yaml'), 'velcro_estimator')
+        self.planner_config = _load(PlannerConfig, files('planner.yaml'), 'velcro_planner')
+        self.planner_settings = _load(PlannerNodeConfig, files('planner.yaml'),
+                                      'velcro_planner')
+        self.world = SimWorld(self.sim_config, self.geometry, select_scenario(self.sim_config))
+        arm = self.world.arm_model
+        self.loop = ForceLoop(self.loop_config, arm)
+        pf_seed = None if self.settings.seed < 0 else self.settings.seed
+        self.estimator = EstimatorCore(
+            arm, ParticleFilter(filter_config, np.random.default_rng(pf_seed)), self.settings)
+        self.delay = int(delay)
+        self.overhead = float(overhead)
+        self.dt = self.loop_config.dt
+        self.now = 0.0
+        self.queue: deque = deque()
+        self.truths: List[np.ndarray] = []      # the true state at each estimate
+        self.estimates: List[np.ndarray] = []
+        self.kinds: List[int] = []
+        self.max_tension = 0.0
+        self.rotation_cycles = 0
+        self.rotation_taut = 0
+
+    # -- the clock -------------------------------------------------------------------------
+    def tick(self):
+        """Advance one control cycle: sim, force loop, arm command, estimator samples."""
+        self.now += self.dt
+        tick = self.world.tick(self.dt)
+        g = self.geometry
+        out = self.loop.cycle(self.now, WrenchSample(self.now, g.tool_frame, tick.force,
+                                                     tick.torque),
+                              JointSample(self.now, g.joints, tick.q))
+        if out.q_command is not None:
+            self.queue.append(out.q_command)
+        while len(self.queue) > self.delay:
+            self.world.arm.command(self.queue.popleft())
+        est = self.estimator
+        if self.loop.bias_ready:
+            est.on_bias(self.loop.bias_frame, self.loop.bias_force)
+        est.on_joint_state(g.joints, tick.q)
+        est.on_wrench(self.now, g.tool_frame, tick.force)
+        tension = float(self.world.strap.tension)
+        self.max_tension = max(self.max_tension, tension)
+        goal = self.loop.goal
+        if goal is not None and goal.type == NON_PEELING:
+            self.rotation_cycles += 1
+            self.rotation_taut += tension > self.loop_config.tension_threshold
+        return out
+
+    def hold(self, seconds: float) -> None:
+        """Let ``seconds`` pass with no primitive running (planning, messages)."""
+        for _ in range(int(round(seconds / self.dt))):
+            self.tick()
+
+    # -- the injected executor and estimator ----------------------------------------------
+    def primitive(self, goal: Goal, tare: bool = False):
+        """Run one force-loop primitive to its result."""
+        early = self.loop.start(goal, self.now, tare=tare)
+        if early is not None:
+            return early
+        limit = self.now + self.planner_settings.primitive_timeout
+        while self.now < limit:
+            out = self.tick()
+            if out.result is not None:
+                return out.result
+        self.loop.cancel()
+        raise EpisodeTimeout('primitive_timeout')
+
+    def filter_step(self, seq: int, mode: int, plan=None) -> Belief:
+        """Request a filter step, tick through its dwell and return the belief."""
+        self.hold(self.overhead)
+        est = self.estimator
+        if plan is None:
+            est.request(self.now, seq, mode, None)
+        else:
+            est.request(self.now, seq, mode, plan.action, plan.updates,
+                        plan.run_theta_estimator)
+        limit = self.now + self.planner_settings.estimate_timeout
+        while self.now < limit:
+            self.tick()
+            done = est.poll(self.now)
+            if done is not None:
+                self.truths.append(np.asarray(self.world.strap.true_state(), dtype=float))
+                self.estimates.append(np.asarray(done.estimate.mean, dtype=float))
+                self.kinds.append(-1 if plan is None else int(plan.action.s))
+                return Belief(done.estimate, done.particles)
+        raise EpisodeTimeout('estimate_timeout')
+
+    def run(self) -> Dict[str, Any]:
+        """Run one episode; return the demo's JSON keys (E from the truth, as the demo)."""
+        start_wall = time.monotonic()
+        settings = self.planner_settings
+        self.hold(0.1)                     # the first samples reach the force loop
+        result = self.primitive(Goal(PRETENSION, alpha=settings.pretension_alpha,
+                                     distance=settings.pretension_travel), tare=True)
+        reason = '' if result.success and result.taut else (result.reason or 'slack')
+        out = None
+        if not reason:
+            seq = [1]
+            belief = {'last': self.filter_step(seq[0], INITIALIZE)}
+
+            def execute(plan) -> Outcome:
+                action = plan.action
+                if action.s == PEELING:
+                    goal = Goal(PEELING, alpha=action.alpha, distance=action.d)
+                else:
+                    hinge = np.asarray(belief['last'].estimate.mean)[[HX, HY]]
+                    goal = Goal(NON_PEELING, delta_phi=action.dphi,
+                                hinge=(float(hinge[0]), float(hinge[1])))
+                return conversions.outcome_from_result(self.primitive(goal))
+
+            def estimate(plan, outcome) -> Belief:
+                seq[0] += 1
+                belief['last'] = self.filter_step(seq[0], UPDATE, plan)
+                return belief['last']
+
+            config = self.planner_config
+            loop = LoopConfig(max_steps=settings.max_steps,
+                              max_slack_steps=settings.max_slack_steps,
+                              forbidden_margin_deg=config.forbidden_margin_deg)
+            try:
+                out = run_loop(HeuristicPlanner(config, np.random.default_rng(settings.seed)),
+                               execute, estimate, belief['last'], loop)
+                reason = '' if out.success else out.reason
+            except EpisodeTimeout as err:
+                reason = str(err)
+        return self._summary(reason, out, time.monotonic() - start_wall)
+
+    def _summary(self, reason: str, out, compute_s: float) -> Dict[str, Any]:
+        strap = self.world.strap
+        truth_ok = bool(strap.finished) and not bool(strap.forbidden)
+        success = not reason and truth_ok
+        if not reason and not success:
+            reason = 'forbidden_zone' if strap.forbidden else 'not_finished'
+        truths = np.array(self.truths).reshape(-1, 5)
+        ests = np.array(self.estimates).reshape(-1, 5)
+        cost = 0.0
+        final = np.asarray(strap.true_state(), dtype=float)
+        for k in range(1, len(truths) + 1):
+            before = truths[k - 1]
+            after = truths[k] if k < len(truths) else final
+            kind = self.kinds[k] if k < len(self.kinds) else 0
+            path = before + np.linspace(0.0, 1.0, 11)[:, None] * (after - before)
+            cost += path_cost(path, 0 if kind == PEELING else 1)
+        dh = np.hypot(ests[:, HX] - truths[:, HX], ests[:, HY] - truths[:, HY])
+        dth = wrap_angle(ests[:, THETA] - truths[:, THETA])
+        rms = (lambda e: float(np.sqrt(np.mean(e ** 2))) if len(e) else float('nan'))
+        return {
+            'success': success, 'reason': reason or 'success', 'cost': cost,
+            'steps': int(out.steps) if out is not None else 0, 'wall_s': self.now,
+            'hinge_rmse_m': rms(dh), 'theta_rmse_deg': math.degrees(rms(dth)),
+            'max_tension_n': self.max_tension,
+            'rotation_taut_fraction': (self.rotation_taut / self.rotation_cycles
+                                       if self.rotation_cycles else None),
+            'compute_s': compute_s,
+        }
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    """Parse the command line (see the module docstring)."""
+    p = argparse.ArgumentParser(prog='python -m velcro_eval.loop_sim', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--shapes', default='flat', help='comma-separated paper shapes')
+    p.add_argument('--episodes', type=int, default=1, help='configurations per shape')
+    p.add_argument('--first', type=int, default=0, help='first configuration index')
+    p.add_argument('--seed', type=int, default=0, help='root seed of the configurations')
+    p.add_argument('--params', action='append', default=[],
+                   help='ROS 2 parameter file over the config/ defaults (repeatable)')
+    p.add_argument('--delay', type=int, default=2, help='command delay [control cycles]')
+    p.add_argument('--overhead', type=float, default=0.03,
+                   help='hold between an estimate and the next primitive [s]')
+    p.add_argument('--json', metavar='OUT', help='write the per-episode results here')
+    return p.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    """Run the episodes; print one line each and the per-shape summary."""
+    args = parse_args(argv)
+    rows = []
+    for shape in args.shapes.split(','):
+        for index in range(args.first, args.first + args.episodes):
+            sim = GraphSim(shape, args.seed, index, args.params, args.delay, args.overhead)
+            row = dict(shape=shape, seed=args.seed, index=index, **sim.run())
+            rows.append(row)
+            print(f"{shape} {index}: {'ok  ' if row['success'] else 'FAIL'} {row['reason']:14s} "
+                  f"E {row['cost']:6.1f} steps {row['steps']:3d} sim {row['wall_s']:6.1f} s "
+                  f"hinge {100 * row['hinge_rmse_m']:5.2f} cm theta "
+                  f"{row['theta_rmse_deg']:5.1f} deg max T {row['max_tension_n']:5.1f} N "
+                  f"rotations taut {row['rotation_taut_fraction'] or 0:.3f} "
+                  f"({row['compute_s']:.0f} s)", flush=True)
+    for shape in args.shapes.split(','):
+        mine = [r for r in rows if r['shape'] == shape]
+        ok = [r for r in mine if r['success']]
+        print(f'{shape}: eta {100 * len(ok) / len(mine):.0f} % of {len(mine)}, E '
+              f"{np.mean([r['cost'] for r in ok]) if ok else float('nan'):.1f}, sim time "
+              f"{np.mean([r['wall_s'] for r in mine]):.0f} s")
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as stream:
+            json.dump(rows, stream, indent=1)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
