@@ -36,7 +36,9 @@ import zlib
 import numpy as np
 from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop, StepRecord
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
+from velcro_estimator.estimator_core import EstimatorNodeConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
+from velcro_estimator.hinge_track import rotation_from_path
 from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA
 
 METHODS = ('full_obs', 'pf_heuristic')
@@ -45,6 +47,11 @@ METHODS = ('full_obs', 'pf_heuristic')
 #: exploration); 'theta_all': theta after every action; 'hinge': the hinge
 #: position and r after every action.
 ORACLES = ('none', 'theta_f3', 'theta_all', 'hinge')
+PATH_SIGMA = EstimatorNodeConfig().path_sigma
+#: How a rotation is executed: about the true hinge (the paper's ideal action), or about
+#: the estimated hinge with the strap kept taut (what the force loop does on an arm; the
+#: filter still models a rotation about the true hinge).
+EXECUTIONS = ('ideal', 'estimated_hinge')
 FAILURE_REASONS = ('forbidden_zone', 'max_steps', 'slack', 'filter_diverged')
 STREAMS = ('scenario', 'sim', 'filter', 'planner')
 
@@ -72,6 +79,10 @@ class EpisodeConfig:
             sensor's beta noise ``noise_deg`` (when > 0), as a deployment sets
             it to its sensor's specification; False keeps the filter
             parameters' value.
+        execution: how rotations are executed, one of :data:`EXECUTIONS`.
+        path_fit: with 'estimated_hinge', measure the executed angle from the tip
+            path as the estimator node does (``EstimatorNodeConfig.rotation_path_fit``).
+        path_noise: radial scatter of that path [m] (the tautness loop's error).
     """
 
     noise_deg: float = 1.0
@@ -87,8 +98,14 @@ class EpisodeConfig:
     filter_overrides: Dict[str, Any] = field(default_factory=dict)
     oracle: str = 'none'
     sigma_beta_from_noise: bool = True
+    execution: str = 'ideal'
+    path_fit: bool = True
+    path_noise: float = 1e-4
 
     def __post_init__(self) -> None:
+        if self.execution not in EXECUTIONS:
+            raise ValueError(f'EpisodeConfig.execution must be one of {EXECUTIONS}, '
+                             f'got {self.execution!r}')
         if self.oracle not in ORACLES:
             raise ValueError(f'EpisodeConfig.oracle must be one of {ORACLES}, '
                              f'got {self.oracle!r}')
@@ -255,10 +272,21 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
                   None if first is None else first.std, 1, 'start', None, 0.0,
                   pf.particles if use_pf else None)
 
+    belief = {'last': begin if use_pf else None, 'path': np.zeros((0, 2))}
+    about_estimate = use_pf and config.execution != 'ideal'
+    path_rng = np.random.default_rng(rngs['sim'].integers(2 ** 32)) if about_estimate else None
+
     def execute(plan) -> Outcome:
         action = plan.action
         if action.s == 0:
             motion = sim.move_tip(action.alpha, action.d)
+        elif about_estimate:
+            centre = np.asarray(belief['last'].estimate.mean, dtype=float)[[HX, HY]]
+            motion = sim.rotate_about_hinge(
+                rotation_about(np.asarray(sim.tip, dtype=float), centre,
+                               np.asarray(sim.hinge, dtype=float), action.dphi))
+            tips = np.asarray(motion.tips, dtype=float)[1:-1]
+            belief['path'] = tips + config.path_noise * path_rng.standard_normal(tips.shape)
         else:
             motion = sim.rotate_about_hinge(action.dphi)
         finished = bool(motion.finished) or bool(sim.finished)
@@ -272,11 +300,18 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
 
     def estimate(plan, outcome: Outcome) -> Belief:
         obs = sim.observe()
+        tip = np.asarray(obs.tip, dtype=float)
+        taut = bool(getattr(obs, 'taut', True))
+        executed = None
+        if about_estimate and config.path_fit and not plan.action.is_peeling and taut \
+                and pf.last_tip is not None:
+            executed = rotation_from_path(belief['path'], pf.last_tip, tip, plan.action.dphi,
+                                          PATH_SIGMA)
         filter_step(pf, plan.action, plan.updates, plan.run_theta_estimator,
-                    StepObservation(np.asarray(obs.tip, dtype=float), float(obs.beta),
-                                    bool(getattr(obs, 'taut', True))))
+                    StepObservation(tip, float(obs.beta), taut, executed))
         _apply_oracle(pf, config.oracle, plan, outcome.truth)
-        return Belief(pf.estimate(), pf.particles)
+        belief['last'] = Belief(pf.estimate(), pf.particles)
+        return belief['last']
 
     err_h: List[float] = []
     err_th: List[float] = []
@@ -354,6 +389,20 @@ def _apply_oracle(pf, oracle: str, plan, truth) -> None:
         X[:, HY] = truth[HY]
         X[:, R] = truth[R]
     pf.set_particles(X)
+
+
+def rotation_about(tip, centre, hinge, dphi: float) -> float:
+    """
+    Return the angle about ``hinge`` of turning ``tip`` by ``dphi`` about ``centre``.
+
+    The tautness loop keeps the strap taut, so the tip ends on the ray from the
+    true hinge through the nominal end point centre + Rot(dphi) (tip - centre).
+    """
+    cos, sin = math.cos(dphi), math.sin(dphi)
+    v = tip - centre
+    end = centre + np.array([cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]])
+    a, b = tip - hinge, end - hinge
+    return math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
 
 
 def _wrap(angle: float) -> float:
