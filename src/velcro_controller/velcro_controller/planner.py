@@ -213,7 +213,7 @@ class PlannerConfig:
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
-    blind_peel_search: bool = param(True, 'before theta is measured, peel in the direction '
+    blind_peel_search: bool = param(False, 'before theta is measured, peel in the direction '
                                     '(alpha - phi in -45..0 deg) the guard finds least risky '
                                     'over the prior (Algorithm 1: theta + 45 deg)')
 
