@@ -93,7 +93,7 @@ class Request:
     start: float
     forces: list = field(default_factory=list)
     tips: list = field(default_factory=list)
-    path: Optional[np.ndarray] = None      # taut tips (K, 2) of the primitive before it
+    path: list = field(default_factory=list)     # taut tips (2,) of the primitive before it
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,6 +123,7 @@ class EstimatorCore:
         # path fit; at most PATH_RATE per second, the last PATH_SECONDS.
         self._path: Deque[np.ndarray] = deque(maxlen=int(PATH_RATE * PATH_SECONDS))
         self._path_time = -math.inf
+        self._newest = -math.inf         # stamp of the newest dwell sample
 
     # -- inputs ----------------------------------------------------------------------------
     def on_joint_state(self, names: Sequence[str], positions: Sequence[float]) -> bool:
@@ -141,7 +142,12 @@ class EstimatorCore:
             self.bias[frame] = force
 
     def on_wrench(self, now: float, frame: str, force: Sequence[float]) -> bool:
-        """Add a wrench sample to the running dwell; False (dropped, counted) when invalid."""
+        """
+        Add a wrench sample stamped ``now`` [s]; False (dropped, counted) when invalid.
+
+        Samples stamped from a pending step's start on belong to its dwell; earlier
+        ones (and all while no step is pending) to the primitive's path.
+        """
         force = np.asarray(force, dtype=float)
         if force.shape != (3,) or not np.all(np.isfinite(force)):
             self.dropped['wrench'] += 1
@@ -150,7 +156,7 @@ class EstimatorCore:
         if self.q is None:
             return True
         in_dwell = request is not None and now >= request.start
-        on_path = request is None and self.config.rotation_path_fit and \
+        on_path = not in_dwell and self.config.rotation_path_fit and \
             now - self._path_time >= 1.0 / PATH_RATE
         if not (in_dwell or on_path):
             return True
@@ -164,22 +170,25 @@ class EstimatorCore:
         if in_dwell:
             request.forces.append(plane_force)
             request.tips.append(tip)
+            self._newest = max(self._newest, now)
         elif float(np.hypot(*plane_force)) >= self.config.tension_threshold:
-            self._path.append(tip)
+            # (A sample stamped before a pending step's start arrived late: it is still
+            # the primitive's.)
+            (self._path if request is None else request.path).append(tip)
             self._path_time = now
         return True
 
     # -- requests --------------------------------------------------------------------------
     def request(self, now: float, seq: int, mode: int, action: Optional[Action],
                 updates: Sequence[str] = (), run_theta_estimator: bool = False) -> None:
-        """Start the dwell of a filter step (replaces a pending one)."""
+        """Start the dwell of a filter step stamped ``now`` (replaces a pending one)."""
         if mode not in (INITIALIZE, UPDATE):
             raise ValueError(f'unknown FilterStep mode {mode!r}')
         if mode == UPDATE and action is None:
             raise ValueError('an UPDATE needs the executed action')
         if mode == UPDATE and not self.pf.initialized:
             raise ValueError('UPDATE before INITIALIZE: the filter is not initialized')
-        path = np.array(self._path) if self._path else np.zeros((0, 2))
+        path = list(self._path)
         self._path.clear()
         self.pending = Request(seq=int(seq), mode=mode, action=action,
                                updates=check_updates(updates),
@@ -187,13 +196,20 @@ class EstimatorCore:
                                path=path)
 
     def poll(self, now: float) -> Optional[Completed]:
-        """Finish the pending step once its dwell is complete; raise DwellTimeout if late."""
+        """
+        Finish the pending step once its dwell is complete; raise DwellTimeout if late.
+
+        ``now`` is the clock [s] for the timeout; completeness goes by sample stamps.
+        """
         request = self.pending
         if request is None:
             return None
         cfg = self.config
-        elapsed = now - request.start
-        if elapsed < cfg.dwell_duration or len(request.forces) < cfg.dwell_min_samples:
+        # The dwell is complete when samples stamped over its whole window have arrived
+        # (sensor stamps: a backlog under load delivers them late, never out of window).
+        covered = self._newest - request.start
+        if covered < cfg.dwell_duration or len(request.forces) < cfg.dwell_min_samples:
+            elapsed = now - request.start
             if elapsed > cfg.dwell_timeout:
                 self.pending = None
                 raise DwellTimeout(
@@ -211,8 +227,8 @@ class EstimatorCore:
         before = self.pf.last_tip if self.pf.initialized else None
         if (cfg.rotation_path_fit and request.mode == UPDATE and not action.is_peeling
                 and taut and before is not None):
-            executed = rotation_from_path(request.path, before, tip, action.dphi,
-                                          cfg.path_sigma)
+            executed = rotation_from_path(np.reshape(request.path, (-1, 2)), before, tip,
+                                          action.dphi, cfg.path_sigma)
         obs = StepObservation(tip=tip, beta=beta, taut=taut, executed_dphi=executed)
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)

@@ -76,6 +76,11 @@ class EstimatorNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _stamp(self, header) -> float:
+        """Return a header's stamp [s] (the clock's now when a publisher left it zero)."""
+        stamp = header.stamp.sec + header.stamp.nanosec * 1e-9
+        return stamp if stamp > 0.0 else self._now()
+
     def _filter_changed(self, config: FilterConfig) -> None:
         self.get_logger().warn('filter parameters changed: they apply from the next '
                                'INITIALIZE (~/reinitialize)')
@@ -84,7 +89,7 @@ class EstimatorNode(Node):
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f = msg.wrench.force
         with self.lock:
-            self.core.on_wrench(self._now(), msg.header.frame_id, (f.x, f.y, f.z))
+            self.core.on_wrench(self._stamp(msg.header), msg.header.frame_id, (f.x, f.y, f.z))
 
     def _on_joint_state(self, msg: JointState) -> None:
         with self.lock:
@@ -102,8 +107,8 @@ class EstimatorNode(Node):
             with self.lock:
                 if msg.mode == INITIALIZE:
                     self.core.pf = ParticleFilter(self.filter_config, self.core.pf.rng)
-                self.core.request(self._now(), msg.seq, msg.mode, action, list(msg.updates),
-                                  msg.run_theta_estimator)
+                self.core.request(self._stamp(msg.header), msg.seq, msg.mode, action,
+                                  list(msg.updates), msg.run_theta_estimator)
         except ValueError as err:
             self.get_logger().error(f'filter step {msg.seq} refused: {err}')
 
