@@ -33,7 +33,7 @@ from typing import Any, Callable, List, Optional
 
 import numpy as np
 from velcro_controller.planner import forbidden_zone, PlannedStep
-from velcro_estimator.strap_model import CostWeights, path_cost, PHI, R, THETA
+from velcro_estimator.strap_model import CostWeights, path_cost, PHI, R, THETA, wrap_angle
 
 INTERPOLATION_SAMPLES = 10
 
@@ -209,7 +209,7 @@ def _step_cost(outcome: Outcome, before: Optional[np.ndarray], after: Optional[n
     if before is None or after is None:
         return 0.0
     delta = after - before
-    delta[PHI] = (delta[PHI] + np.pi) % (2.0 * np.pi) - np.pi
+    delta[PHI] = wrap_angle(delta[PHI])
     delta[R] = max(delta[R], 0.0)
     fractions = np.linspace(0.0, 1.0, INTERPOLATION_SAMPLES + 1)[:, None]
     return path_cost(before + fractions * delta, s, weights)

@@ -51,7 +51,7 @@ from typing import Optional, Tuple
 import numpy as np
 from velcro_estimator.filter_step import F1, F2, F3  # noqa: F401 (re-exported)
 from velcro_estimator.params import param
-from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA
+from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA, wrap_angle
 
 HALF_PI = 0.5 * math.pi
 
@@ -61,13 +61,8 @@ PEEL = 'peel'
 EXPLORE = 'explore'
 
 
-def wrap_angle(angle):
-    """Wrap an angle (scalar or array) to [-pi, pi)."""
-    return (np.asarray(angle, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def relative_angle(phi, theta):
-    """Return ``phi - theta`` wrapped to [-pi, pi): the peeling angle of eq. (8)."""
+    """Return ``phi - theta`` wrapped to (-pi, pi]: the peeling angle of eq. (8)."""
     return wrap_angle(np.asarray(phi, dtype=float) - np.asarray(theta, dtype=float))
 
 
@@ -76,7 +71,7 @@ def forbidden_zone(phi, theta, margin_deg: float = 5.0):
     Return True where ``phi - theta`` lies in the forbidden zone (Sec. IV-C).
 
     The zone is ``phi - theta < margin`` or ``> 180 deg - margin`` with the
-    difference wrapped to [-180, 180) degrees, so a peeled part folded back
+    difference wrapped to (-180, 180] degrees, so a peeled part folded back
     over the attached part (negative angles) is forbidden too.  Works on
     scalars (returns ``bool``) and arrays (returns a boolean array).
     """
@@ -85,7 +80,7 @@ def forbidden_zone(phi, theta, margin_deg: float = 5.0):
     margin = math.radians(margin_deg)
     psi = relative_angle(phi, theta)
     inside = (psi < margin) | (psi > math.pi - margin)
-    if inside.ndim == 0:
+    if np.ndim(inside) == 0:
         return bool(inside)
     return inside
 

@@ -129,11 +129,44 @@ def test_measurement_means_and_wrap():
     X = _state(hx=1.0, hy=2.0, phi=math.pi / 2, r=0.5)
     np.testing.assert_allclose(tip_position(X), [1.0, 2.5], atol=1e-15)
     assert expected_beta(X) == pytest.approx(-math.pi / 2)
-    assert wrap_angle(3 * math.pi) == pytest.approx(-math.pi)
-    a = np.linspace(-20, 20, 101)
+
+
+def test_wrap_angle_convention():
+    """One convention, (-pi, pi]: both boundaries map to pi; scalars stay floats."""
+    for angle in (math.pi, -math.pi, 3 * math.pi, -3 * math.pi, np.float64(-math.pi)):
+        w = wrap_angle(angle)
+        assert type(w) is float
+        assert w == pytest.approx(math.pi, abs=1e-15)
+    assert wrap_angle(-math.pi) == math.pi and wrap_angle(math.pi) == math.pi
+    assert wrap_angle(0) == 0.0 and type(wrap_angle(0)) is float
+    assert wrap_angle(2.0 * math.pi + 0.25) == pytest.approx(0.25, abs=1e-15)
+    assert wrap_angle(-2.0 * math.pi - 0.25) == pytest.approx(-0.25, abs=1e-15)
+    # The float next to pi is (just) more than half a turn: it wraps to about -pi.
+    assert wrap_angle(np.nextafter(math.pi, 4.0)) == pytest.approx(-math.pi, abs=1e-15)
+    assert wrap_angle(np.nextafter(-math.pi, 0.0)) == np.nextafter(-math.pi, 0.0)
+    assert math.isnan(wrap_angle(math.nan))
+    with np.errstate(invalid='ignore'):
+        assert math.isnan(wrap_angle(math.inf))
+
+
+def test_wrap_angle_arrays():
+    """Arrays keep their shape, land in (-pi, pi], match cos/sin and keep inside values."""
+    a = np.concatenate([np.linspace(-20.0, 20.0, 1001), np.pi * np.arange(-7.0, 8.0)])
     w = wrap_angle(a)
-    assert np.all(w >= -math.pi) and np.all(w < math.pi)
+    assert isinstance(w, np.ndarray) and w.shape == a.shape
+    assert np.all(w > -math.pi) and np.all(w <= math.pi)
     np.testing.assert_allclose(np.cos(w), np.cos(a), atol=1e-12)
+    np.testing.assert_allclose(np.sin(w), np.sin(a), atol=1e-12)
+    # Odd multiples of pi all map to pi, even ones to 0.
+    odd = np.pi * np.arange(-7.0, 8.0, 2.0)
+    np.testing.assert_allclose(wrap_angle(odd), math.pi, atol=1e-14)
+    inside = a[(a > -math.pi) & (a <= math.pi)]
+    np.testing.assert_array_equal(wrap_angle(inside), inside)
+    grid = wrap_angle(np.array([[math.pi, -math.pi], [math.nan, 7.0]]))
+    assert grid.shape == (2, 2) and grid[0, 0] == grid[0, 1] == math.pi
+    assert math.isnan(grid[1, 0]) and grid[1, 1] == pytest.approx(7.0 - 2.0 * math.pi)
+    # Scalars and arrays agree, element by element.
+    np.testing.assert_array_equal([wrap_angle(float(x)) for x in a], w)
 
 
 def test_potential():

@@ -18,13 +18,7 @@ import math
 
 import numpy as np
 
-from velcro_estimator.strap_model import Action, PEELING, PHI, STATE_DIM
-
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % _TWO_PI - math.pi
+from velcro_estimator.strap_model import Action, PEELING, PHI, STATE_DIM, wrap_angle
 
 
 def _peel_one(hx, hy, theta, phi, r, alpha, d, max_dr):
@@ -55,7 +49,7 @@ def reference_step_loop(particles, action: Action, beta: float, config, rng):
         for i in range(n):
             hx, hy, th, ph, r = X[i]
             hx, hy, th, ph, r, dr = _peel_one(hx, hy, th, ph, r, action.alpha, action.d, max_dr)
-            ph = _wrap(ph + config.process_phi_per_m * dr * noise[3, i])
+            ph = wrap_angle(ph + config.process_phi_per_m * dr * noise[3, i])
             ds = max(dr + config.process_r_per_m * dr * noise[0, i], 0.0)
             dn = config.process_h_per_m * dr * noise[1, i]
             ct = math.cos(th)
@@ -63,17 +57,17 @@ def reference_step_loop(particles, action: Action, beta: float, config, rng):
             hx += (ds - dr) * ct - dn * st
             hy += (ds - dr) * st + dn * ct
             r += ds - dr
-            th = _wrap(th + config.process_theta_per_m * dr * noise[2, i])
+            th = wrap_angle(th + config.process_theta_per_m * dr * noise[2, i])
             out.append([hx, hy, th, ph, r])
     else:
         noise = rng.standard_normal(n)
         std = config.process_phi_per_rad * abs(action.dphi)
         for i in range(n):
             hx, hy, th, ph, r = X[i]
-            out.append([hx, hy, th, _wrap(ph + action.dphi + std * noise[i]), r])
+            out.append([hx, hy, th, wrap_angle(ph + action.dphi + std * noise[i]), r])
     log_w = []
     for i in range(n):
-        e = _wrap(beta - math.pi - out[i][PHI]) / config.sigma_beta
+        e = wrap_angle(beta - math.pi - out[i][PHI]) / config.sigma_beta
         log_w.append(-0.5 * e * e)
     m = max(log_w)
     w = [math.exp(lw - m) for lw in log_w]

@@ -457,23 +457,6 @@ def circular_std(a, axis=0):
     return np.sqrt(-2.0 * np.log(np.clip(rbar, 1e-300, 1.0)))
 
 
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a):
-    """Wrap an array of angles to [-pi, pi] (fast path of wrap_angle)."""
-    k = np.rint(a * (1.0 / _TWO_PI))
-    k *= _TWO_PI
-    return a - k
-
-
-def _wrap_small(a):
-    """Wrap angles that are at most one turn outside [-pi, pi) (cheap when none is)."""
-    if np.any(np.abs(a) >= math.pi):
-        return _wrap(a)
-    return a
-
-
 def _finite_scalar(value, what: str) -> float:
     if type(value) is float:
         if math.isfinite(value):
@@ -664,7 +647,7 @@ class ParticleFilter:
         else:
             std = cfg.process_phi_per_rad * abs(action.dphi)
             noise = self.rng.standard_normal(n)
-            X[:, PHI] = _wrap(X[:, PHI] + action.dphi + std * noise)
+            X[:, PHI] = wrap_angle(X[:, PHI] + action.dphi + std * noise)
 
     def _predict_peel(self, X, alpha, d):
         """Vectorized eq. (3) (as strap_model.peel_transition) plus process noise."""
@@ -701,7 +684,7 @@ class ParticleFilter:
         out = np.empty((n, STATE_DIM), order='F')
         phi = np.arctan2(vy - dr * sth, vx - dr * cth)
         phi += (cfg.process_phi_per_m * dr) * noise[3]
-        out[:, PHI] = _wrap_small(phi)
+        out[:, PHI] = wrap_angle(phi)
         ds = (cfg.process_r_per_m * dr) * noise[0]
         ds += dr
         np.maximum(ds, 0.0, out=ds)
@@ -714,7 +697,7 @@ class ParticleFilter:
         fit = self._last_fit
         if cfg.theta_curvature_feedforward and fit is not None and fit.curvature:
             theta += fit.curvature * dr
-        out[:, THETA] = _wrap_small(theta)
+        out[:, THETA] = wrap_angle(theta)
         return out
 
     # ------------------------------------------------------------------ updates
@@ -732,7 +715,7 @@ class ParticleFilter:
         X = self._X
         if cfg.sigma_beta_adaptive and self._last_rotation:
             self._adapt_sigma_beta(beta)
-        innov = _wrap(beta - math.pi - X[:, PHI])
+        innov = wrap_angle(beta - math.pi - X[:, PHI])
         innov *= 1.0 / self._sigma_beta
         log_lik = innov * innov
         log_lik *= -0.5
@@ -911,7 +894,7 @@ class ParticleFilter:
         bx, by = t1[0] - X[:, HX], t1[1] - X[:, HY]
         e0 = np.hypot(ax, ay) - r
         e1 = np.hypot(bx, by) - r
-        ang = _wrap(np.arctan2(ax * by - ay * bx, ax * bx + ay * by) - dphi)
+        ang = wrap_angle(np.arctan2(ax * by - ay * bx, ax * bx + ay * by) - dphi)
         var_t = cfg.rotation_sigma_tip ** 2
         var_a = 2.0 * var_t + (cfg.rotation_sigma_dphi * r) ** 2
         ea = r * ang

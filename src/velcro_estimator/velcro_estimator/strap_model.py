@@ -33,13 +33,36 @@ _DEGENERATE_EPS = 1e-12
 CM_PER_M = 100.0
 
 
+_TWO_PI = 2.0 * math.pi
+_INV_TWO_PI = 1.0 / _TWO_PI
+
+
 def wrap_angle(angle):
     """
-    Wrap angle(s) to the interval [-pi, pi).
+    Wrap angle(s) to the interval (-pi, pi]: the one convention of the workspace.
 
-    Works on scalars and arrays; returns a float for scalar input.
+    Scalar in, float out; array in, array out. Exactly pi and -pi both map to pi,
+    an angle already inside (-pi, pi] is returned unchanged (bit for bit), and
+    NaN (or an infinite angle) gives NaN.
     """
-    wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+    if isinstance(angle, (float, int)):  # np.float64 too
+        angle = float(angle)
+        if not math.isfinite(angle):
+            return math.nan
+        if -math.pi < angle <= math.pi:
+            return angle
+        wrapped = angle - _TWO_PI * round(angle * _INV_TWO_PI)
+        if wrapped <= -math.pi:
+            wrapped += _TWO_PI
+        elif wrapped > math.pi:
+            wrapped -= _TWO_PI
+        return wrapped
+    a = np.asarray(angle, dtype=float)
+    wrapped = a - _TWO_PI * np.rint(a * _INV_TWO_PI)
+    # Rounding of the quotient can leave a result a hair outside; -pi becomes pi.
+    if np.any(np.abs(wrapped) >= math.pi):
+        wrapped = np.where(wrapped <= -math.pi, wrapped + _TWO_PI,
+                           np.where(wrapped > math.pi, wrapped - _TWO_PI, wrapped))
     if wrapped.ndim == 0:
         return float(wrapped)
     return wrapped
@@ -189,7 +212,7 @@ def tip_position(X):
 
 
 def expected_beta(X):
-    """Force angle beta = phi + pi (eq. 5 without noise), wrapped to [-pi, pi)."""
+    """Force angle beta = phi + pi (eq. 5 without noise), wrapped to (-pi, pi]."""
     X = np.asarray(X, dtype=float)
     return wrap_angle(X[..., PHI] + np.pi)
 
@@ -205,7 +228,7 @@ def potential(phi, theta):
     Potential U = 1 + (phi - theta - pi/2)^2 of eq. (8).
 
     The angle difference is wrapped, so the deviation psi is the smallest
-    signed angle in [-pi, pi) between the peeled part and the normal.
+    signed angle in (-pi, pi] between the peeled part and the normal.
     """
     dev = psi(phi, theta)
     return 1.0 + dev * dev

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from velcro_controller.planner import PlannedStep
-from velcro_estimator.strap_model import Action
+from velcro_estimator.strap_model import Action, wrap_angle
 from velcro_eval import episode as ep
 from velcro_eval.episode import episode_seeds, EpisodeConfig, make_rngs, run_episode
 from velcro_eval.evaluate import aggregate, make_scenario, run_evaluation
@@ -106,10 +106,9 @@ class _BadPlanner:
         theta, phi = state[2], state[3]
         if self.mode == 'slack':
             return PlannedStep(Action(phi + math.pi, 0.01, 0, 0.0), ())
-        if abs(math.remainder(phi - theta - math.radians(160.0), 2 * math.pi)) > 1e-9:
-            return PlannedStep(Action(0.0, 0.0, 1,
-                                      math.remainder(math.radians(160.0) - (phi - theta),
-                                                     2 * math.pi)), (), phase='reorient')
+        if abs(wrap_angle(phi - theta - math.radians(160.0))) > 1e-9:
+            dphi = wrap_angle(math.radians(160.0) - (phi - theta))
+            return PlannedStep(Action(0.0, 0.0, 1, dphi), (), phase='reorient')
         return PlannedStep(Action(theta + math.radians(150.0), 0.01, 0, 0.0), ())
 
 

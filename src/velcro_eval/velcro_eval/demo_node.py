@@ -43,6 +43,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
 from sensor_msgs.msg import JointState
+from velcro_estimator.strap_model import wrap_angle
 from velcro_eval.graph import Graph
 from velcro_msgs.action import PeelEpisode
 from velcro_msgs.msg import FilterStep, PeelingEstimate, StrapState
@@ -171,7 +172,7 @@ class Monitor:
                                'truth_finished': None, 'truth_forbidden': None}
         if pairs:
             dh = [math.hypot(e.hinge_x - t.hinge_x, e.hinge_y - t.hinge_y) for e, t in pairs]
-            dth = [math.remainder(e.theta - t.theta, 2.0 * math.pi) for e, t in pairs]
+            dth = [wrap_angle(e.theta - t.theta) for e, t in pairs]
             out['hinge_rmse_m'] = float(np.sqrt(np.mean(np.square(dh))))
             out['theta_rmse_deg'] = math.degrees(float(np.sqrt(np.mean(np.square(dth)))))
         if truths:

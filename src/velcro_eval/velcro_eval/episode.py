@@ -37,7 +37,7 @@ import numpy as np
 from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop, StepRecord
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
-from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA
+from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA, wrap_angle
 
 METHODS = ('full_obs', 'pf_heuristic')
 #: Diagnostic oracles (never part of the method): what of the truth the filter
@@ -283,11 +283,11 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
             mean = np.asarray(record.belief.estimate.mean)
             std = np.asarray(record.belief.estimate.std)
             err_h.append(math.hypot(mean[HX] - true[HX], mean[HY] - true[HY]))
-            err_th.append(float(_wrap(mean[THETA] - true[THETA])))
-            err_phi.append(float(_wrap(mean[PHI] - true[PHI])))
+            err_th.append(float(wrap_angle(mean[THETA] - true[THETA])))
+            err_phi.append(float(wrap_angle(mean[PHI] - true[PHI])))
             err_r.append(float(mean[R] - true[R]))
         if record.plan.action.s == 0:
-            angles.append(float(_wrap(true[PHI] - true[THETA])))
+            angles.append(float(wrap_angle(true[PHI] - true[THETA])))
         if trace is not None:
             trace.add(true, mean, std, record.plan.action.s, record.plan.phase,
                       record.health_index, sum_cost[0] + record.cost,
@@ -309,7 +309,7 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
         + guard.gave_up,
         divergences=out.divergences, slack_events=out.slack_events,
         peeled=float(np.asarray(sim.true_state())[R]),
-        initial_angle_deg=math.degrees(_wrap(start[PHI] - start[THETA])))
+        initial_angle_deg=math.degrees(wrap_angle(start[PHI] - start[THETA])))
     if not out.success:
         # Where it failed: on one of the first two peels, on the peel that
         # detached the strap's end (a run-away peel), or in between.
@@ -346,10 +346,6 @@ def _apply_oracle(pf, oracle: str, plan, truth) -> None:
         X[:, HY] = truth[HY]
         X[:, R] = truth[R]
     pf.set_particles(X)
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _rms(values: List[float]) -> float:

@@ -23,6 +23,7 @@ import math
 from typing import Tuple
 
 import numpy as np
+from velcro_estimator.strap_model import wrap_angle
 
 #: Reach of the UR5's tip with the default tool orientation (pointing down) in the
 #: horizontal plane through the base: inner and outer radius about the base axis [m].
@@ -81,7 +82,7 @@ def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: fl
     c, s = math.cos(yaw), math.sin(yaw)
     # base = origin + Rz(yaw) @ plane: the plane point `centre` lands at (shift, rho).
     origin_xy = np.array([shift, rho]) - np.array([[c, -s], [s, c]]) @ centre
-    yaw = math.remainder(yaw, 2.0 * math.pi)
+    yaw = wrap_angle(yaw)
     return ((float(origin_xy[0]), float(origin_xy[1]), float(height)), (0.0, 0.0, yaw),
             margin)
 

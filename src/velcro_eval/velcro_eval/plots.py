@@ -17,6 +17,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from velcro_estimator.strap_model import wrap_angle
 from velcro_eval.episode import EpisodeConfig, make_rngs, run_episode
 
 
@@ -86,9 +87,9 @@ def plot_trace(result, scenario, path: str, title: str = '') -> str:
     ax.legend(fontsize=7)
 
     ax = axes[3]
-    # phi - theta shown in [-90, 270) deg so that a fold past 180 deg stays visible.
-    rel = np.degrees((true[:, 3] - true[:, 2] + 0.5 * math.pi) % (2 * math.pi)) - 90.0
-    est_rel = np.degrees((mean[:, 3] - mean[:, 2] + 0.5 * math.pi) % (2 * math.pi)) - 90.0
+    # phi - theta shown in (-90, 270] deg so that a fold past 180 deg stays visible.
+    rel = np.degrees(wrap_angle(true[:, 3] - true[:, 2] - 0.5 * math.pi)) + 90.0
+    est_rel = np.degrees(wrap_angle(mean[:, 3] - mean[:, 2] - 0.5 * math.pi)) + 90.0
     ax.axhspan(175, 200, color='tab:red', alpha=0.2)
     ax.axhspan(-10, 5, color='tab:red', alpha=0.2, label='forbidden zone')
     ax.plot(steps, rel, '-', color='k', label='sim')

@@ -7,9 +7,10 @@ import pathlib
 import numpy as np
 import pytest
 
+from velcro_estimator.strap_model import wrap_angle
 from velcro_sim import generators as gen
 from velcro_sim.scenarios import load_scenarios, Scenario
-from velcro_sim.strap_sim import HX, HY, Motion, PHI, R, SimConfig, StrapSim, THETA, wrap_angle
+from velcro_sim.strap_sim import HX, HY, Motion, PHI, R, SimConfig, StrapSim, THETA
 from velcro_sim.surface import ArcSegment, LineSegment
 
 REPO = pathlib.Path(__file__).resolve().parents[3]

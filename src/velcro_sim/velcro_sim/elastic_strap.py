@@ -37,9 +37,10 @@ from typing import Optional
 import numpy as np
 from velcro_controller.planner import forbidden_zone
 from velcro_estimator.params import param
-from velcro_estimator.strap_model import CostWeights, NON_PEELING, path_cost, PEELING
+from velcro_estimator.strap_model import (
+    CostWeights, NON_PEELING, path_cost, PEELING, wrap_angle)
 from velcro_sim.scenarios import Scenario
-from velcro_sim.strap_sim import _finite, first_root, wrap_angle
+from velcro_sim.strap_sim import _finite, first_root
 
 # 1 + cos(psi) is floored here so F stays finite at psi = 180 deg (F <= G*w * 1e6).
 _MIN_PEEL_DENOMINATOR = 1e-6

@@ -41,6 +41,7 @@ from typing import Callable, Optional
 
 import numpy as np
 from scipy.optimize import brentq
+from velcro_estimator.strap_model import wrap_angle
 
 from velcro_sim.scenarios import Scenario
 
@@ -49,11 +50,6 @@ HX, HY, THETA, PHI, R = range(5)
 SLACK_TOLERANCE = 1e-9        # m: |E - H| < r - SLACK_TOLERANCE is slack
 ROOT_XTOL = 1e-14             # m: absolute tolerance of the hinge root (brentq)
 _ROOT_RTOL = 4.0 * np.finfo(float).eps
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle to (-π, π]."""
-    return math.pi - (math.pi - angle) % (2.0 * math.pi)
 
 
 def _finite(value, name: str) -> float:
