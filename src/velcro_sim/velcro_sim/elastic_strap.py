@@ -37,10 +37,9 @@ from typing import Optional
 import numpy as np
 from velcro_controller.planner import forbidden_zone
 from velcro_estimator.params import param
-from velcro_estimator.strap_model import (
-    CostWeights, NON_PEELING, path_cost, PEELING, wrap_angle)
+from velcro_estimator.strap_model import CostWeights, NON_PEELING, path_cost, PEELING
 from velcro_sim.scenarios import Scenario
-from velcro_sim.strap_sim import _finite, first_root
+from velcro_sim.strap_sim import _finite, first_root, SurfaceStrap
 
 # 1 + cos(psi) is floored here so F stays finite at psi = 180 deg (F <= G*w * 1e6).
 _MIN_PEEL_DENOMINATOR = 1e-6
@@ -105,36 +104,24 @@ class StrapTick:
     finished: bool
 
 
-class ElasticStrap:
+class ElasticStrap(SurfaceStrap):
     """The elastic strap on a scenario's surface (see the module docstring)."""
+
+    PHI_MIN_DISTANCE = 1e-12
 
     def __init__(self, scenario: Scenario, config: Optional[ElasticStrapConfig],
                  rng: np.random.Generator) -> None:
         """Place the strap: hinge at ``initial_peeled``, tip ``initial_slack`` short of taut."""
-        if not isinstance(scenario, Scenario):
-            raise TypeError('scenario must be a velcro_sim.scenarios.Scenario')
-        config = ElasticStrapConfig() if config is None else config
-        if not isinstance(config, ElasticStrapConfig):
-            raise TypeError('config must be an ElasticStrapConfig or None')
-        if not isinstance(rng, np.random.Generator):
-            raise TypeError('rng must be a numpy.random.Generator')
-        self._scenario = scenario
-        self._config = config
+        super().__init__(scenario, config, rng, ElasticStrapConfig)
+        config = self._config
         self._weights = config.weights
-        self._surface = scenario.surface()
-        self._length = scenario.strap_length
-        self._s = scenario.initial_peeled
         if config.initial_slack >= self._s:
             raise ValueError(f'initial_slack {config.initial_slack!r} m must be shorter than '
                              f'the initial peeled length {self._s!r} m')
         spread = config.strength_spread
         self._strength = float(rng.uniform(1.0 - spread, 1.0 + spread))
         self._phases = rng.uniform(0.0, 2.0 * math.pi, 2)
-        self._phi = scenario.initial_phi
-        hx, hy, _ = self._surface.pose(self._s)
-        reach = self._s - config.initial_slack
-        self._tip = (hx + reach * math.cos(self._phi), hy + reach * math.sin(self._phi))
-        self._finished = False
+        self._place_tip(self._s - config.initial_slack)
         self._forbidden = False
         self._cost = 0.0
         self._state = self.true_state()
@@ -142,50 +129,9 @@ class ElasticStrap:
     # --- read-only views -------------------------------------------------------------------
 
     @property
-    def scenario(self) -> Scenario:
-        """Return the scenario."""
-        return self._scenario
-
-    @property
-    def config(self) -> ElasticStrapConfig:
-        """Return the physics configuration."""
-        return self._config
-
-    @property
-    def surface(self):
-        """Return the true surface."""
-        return self._surface
-
-    @property
-    def strap_length(self) -> float:
-        """Return the strap length L [m]."""
-        return self._length
-
-    @property
     def strength(self) -> float:
         """Return this strap's random strength factor k."""
         return self._strength
-
-    @property
-    def tip(self) -> np.ndarray:
-        """Return the tip position E (2,) [m]."""
-        return np.array(self._tip)
-
-    @property
-    def hinge_s(self) -> float:
-        """Return the hinge's arc length s_h [m] (the natural length r of the peeled part)."""
-        return self._s
-
-    @property
-    def hinge(self) -> np.ndarray:
-        """Return the hinge H = C(s_h) (2,) [m]."""
-        x, y, _ = self._surface.pose(self._s)
-        return np.array([x, y])
-
-    @property
-    def finished(self) -> bool:
-        """Return True once the strap's end came off."""
-        return self._finished
 
     @property
     def forbidden(self) -> bool:
@@ -213,16 +159,6 @@ class ElasticStrap:
     def slack(self) -> bool:
         """Return True when attached and the tip is closer to the hinge than r."""
         return not self._finished and self._gap(self._s) < self._s
-
-    def true_state(self) -> np.ndarray:
-        """Return the true state [h_x, h_y, theta, phi, r] (5,), eq. (1) (phi unwrapped)."""
-        x, y, theta = self._surface.pose(self._s)
-        return np.array([x, y, theta, self._phi, self._s])
-
-    def relative_angle(self) -> float:
-        """Return phi - theta wrapped to (-pi, pi]."""
-        _, _, theta = self._surface.pose(self._s)
-        return wrap_angle(self._phi - theta)
 
     def strength_at(self, s: float) -> float:
         """Return k * (1 + v(s)): the strength factor of the strap at arc length s."""
@@ -273,12 +209,6 @@ class ElasticStrap:
 
     # --- internals -------------------------------------------------------------------------
 
-    def _gap(self, s: float, tip=None) -> float:
-        """Return |E - C(s)| [m]."""
-        tip = self._tip if tip is None else tip
-        x, y, _ = self._surface.pose(s)
-        return math.hypot(tip[0] - x, tip[1] - y)
-
     def _psi_at(self, s: float, tip) -> float:
         """Return psi = phi - theta for a hinge at s and the tip (phi: direction C(s) -> E)."""
         x, y, theta = self._surface.pose(s)
@@ -295,10 +225,3 @@ class ElasticStrap:
         slope = max(1.0 + math.cos(self._psi_at(low, tip)), 1e-3)
         return first_root(lambda s: self._excess(s, tip), low, self._length,
                           2.0 * self._excess(low, tip) / slope + 1e-9)
-
-    def _update_phi(self) -> None:
-        """Set phi to the direction hinge -> tip, unwrapped against the previous phi."""
-        x, y, _ = self._surface.pose(self._s)
-        dx, dy = self._tip[0] - x, self._tip[1] - y
-        if math.hypot(dx, dy) > 1e-12:
-            self._phi += wrap_angle(math.atan2(dy, dx) - self._phi)

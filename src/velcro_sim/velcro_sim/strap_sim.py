@@ -146,18 +146,29 @@ class Motion:
     tips: Optional[np.ndarray] = None
 
 
-class StrapSim:
-    """The ground-truth strap on a scenario's surface (see the module docstring)."""
+class SurfaceStrap:
+    """
+    The state both ground-truth straps share: hinge arc length, unwrapped φ, tip, finished.
 
-    def __init__(self, scenario: Scenario, config: Optional[SimConfig],
-                 rng: np.random.Generator) -> None:
-        """Place the strap: hinge at ``initial_peeled``, peeled part at ``initial_phi``."""
+    ``StrapSim`` (geometric hinge) and ``velcro_sim.elastic_strap.ElasticStrap``
+    (force balance) derive from it; each places the tip and advances the hinge
+    its own way. φ is kept continuous (unwrapped against its previous value).
+    """
+
+    #: Hinge-to-tip distance (m) below which the direction, hence φ, is left as it was.
+    PHI_MIN_DISTANCE = 1e-15
+
+    def __init__(self, scenario: Scenario, config, rng: np.random.Generator,
+                 config_type: type) -> None:
+        """Check the arguments (``None`` -> ``config_type()``); hinge at ``initial_peeled``."""
         if not isinstance(scenario, Scenario):
             raise TypeError('scenario must be a velcro_sim.scenarios.Scenario')
         if config is None:
-            config = SimConfig()
-        if not isinstance(config, SimConfig):
-            raise TypeError('config must be a SimConfig or None')
+            config = config_type()
+        if not isinstance(config, config_type):
+            name = config_type.__name__
+            article = 'an' if name[0] in 'AEIOU' else 'a'
+            raise TypeError(f'config must be {article} {name} or None')
         if not isinstance(rng, np.random.Generator):
             raise TypeError('rng must be a numpy.random.Generator')
         self._scenario = scenario
@@ -168,8 +179,12 @@ class StrapSim:
         self._s = scenario.initial_peeled
         self._phi = scenario.initial_phi
         self._finished = False
+        self._tip = (math.nan, math.nan)
+
+    def _place_tip(self, reach: float) -> None:
+        """Put the tip at distance ``reach`` (m) from the hinge along φ."""
         hx, hy, _ = self._surface.pose(self._s)
-        self._tip = (hx + self._s * math.cos(self._phi), hy + self._s * math.sin(self._phi))
+        self._tip = (hx + reach * math.cos(self._phi), hy + reach * math.sin(self._phi))
 
     # --- read-only views -------------------------------------------------------------------
 
@@ -179,8 +194,8 @@ class StrapSim:
         return self._scenario
 
     @property
-    def config(self) -> SimConfig:
-        """Return the simulator configuration."""
+    def config(self):
+        """Return the configuration."""
         return self._config
 
     @property
@@ -200,7 +215,7 @@ class StrapSim:
 
     @property
     def hinge_s(self) -> float:
-        """Return the hinge's arc length s_h (m), equal to the peeled length r."""
+        """Return the hinge's arc length s_h (m), the peeled length r."""
         return self._s
 
     @property
@@ -211,8 +226,43 @@ class StrapSim:
 
     @property
     def finished(self) -> bool:
-        """Return True once the whole strap is peeled."""
+        """Return True once the whole strap is peeled (its end came off)."""
         return self._finished
+
+    def true_state(self) -> np.ndarray:
+        """Return the true state [h_x, h_y, θ, φ, r] (5,), eq. (1) (φ unwrapped)."""
+        x, y, theta = self._surface.pose(self._s)
+        return np.array([x, y, theta, self._phi, self._s])
+
+    def relative_angle(self) -> float:
+        """Return the true φ - θ wrapped to (-π, π] (the forbidden-zone quantity)."""
+        _, _, theta = self._surface.pose(self._s)
+        return wrap_angle(self._phi - theta)
+
+    # --- internals -------------------------------------------------------------------------
+
+    def _gap(self, s: Optional[float] = None, tip=None) -> float:
+        """Return |E - C(s)| (m); by default at the hinge and for the current tip."""
+        tip = self._tip if tip is None else tip
+        x, y, _ = self._surface.pose(self._s if s is None else s)
+        return math.hypot(tip[0] - x, tip[1] - y)
+
+    def _update_phi(self) -> None:
+        """Set φ to the direction hinge -> tip, unwrapped against the previous φ."""
+        x, y, _ = self._surface.pose(self._s)
+        dx, dy = self._tip[0] - x, self._tip[1] - y
+        if math.hypot(dx, dy) > self.PHI_MIN_DISTANCE:
+            self._phi += wrap_angle(math.atan2(dy, dx) - self._phi)
+
+
+class StrapSim(SurfaceStrap):
+    """The ground-truth strap on a scenario's surface (see the module docstring)."""
+
+    def __init__(self, scenario: Scenario, config: Optional[SimConfig],
+                 rng: np.random.Generator) -> None:
+        """Place the strap: hinge at ``initial_peeled``, peeled part at ``initial_phi``."""
+        super().__init__(scenario, config, rng, SimConfig)
+        self._place_tip(self._s)
 
     @property
     def slack(self) -> bool:
@@ -223,16 +273,6 @@ class StrapSim:
     def taut(self) -> bool:
         """Return True when the strap is attached and its peeled part is taut."""
         return not self._finished and not self.slack
-
-    def true_state(self) -> np.ndarray:
-        """Return the true state [h_x, h_y, θ, φ, r] (5,), eq. (1)."""
-        x, y, theta = self._surface.pose(self._s)
-        return np.array([x, y, theta, self._phi, self._s])
-
-    def relative_angle(self) -> float:
-        """Return the true φ - θ wrapped to (-π, π] (the forbidden-zone quantity)."""
-        _, _, theta = self._surface.pose(self._s)
-        return wrap_angle(self._phi - theta)
 
     def true_beta(self) -> float:
         """Return the noise-free β = φ + π wrapped to (-π, π], eq. (5) without noise."""
@@ -348,11 +388,6 @@ class StrapSim:
         x, y, _ = self._surface.pose(s)
         return math.hypot(tip[0] - x, tip[1] - y) - s
 
-    def _gap(self) -> float:
-        """Return |E - H| (m)."""
-        x, y, _ = self._surface.pose(self._s)
-        return math.hypot(self._tip[0] - x, self._tip[1] - y)
-
     def _solve_hinge(self, tip) -> float:
         """Return the root of g in [s_h, L], given g(s_h) > 0 > g(L)."""
         low = self._s
@@ -376,13 +411,6 @@ class StrapSim:
         else:
             t_star = brentq(excess, t_low, t_high, xtol=ROOT_XTOL, rtol=_ROOT_RTOL)
         return (ex0 + t_star * ux, ey0 + t_star * uy)
-
-    def _update_phi(self) -> None:
-        """Set φ to the direction hinge -> tip, unwrapped against the previous φ."""
-        x, y, _ = self._surface.pose(self._s)
-        dx, dy = self._tip[0] - x, self._tip[1] - y
-        if math.hypot(dx, dy) > 1e-15:
-            self._phi += wrap_angle(math.atan2(dy, dx) - self._phi)
 
     def _idle_motion(self) -> Motion:
         """Return a motion that changes nothing (K + 1 identical rows)."""
