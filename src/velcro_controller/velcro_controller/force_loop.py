@@ -51,7 +51,7 @@ import numpy as np
 from velcro_controller.ik import IKSolver
 from velcro_controller.tip_trajectory import PathLimits, TipTrajectory
 from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2
 #: A late cycle holds instead of aborting on old samples, for at most this many stale_timeouts.
@@ -136,21 +136,12 @@ class ForceLoopConfig:
                                  low=1e-4, high=0.1)
 
     def __post_init__(self) -> None:
-        for f in self.__dataclass_fields__.values():
-            value = getattr(self, f.name)
-            low, high = f.metadata.get('low'), f.metadata.get('high')
-            if isinstance(value, (int, float)) and not isinstance(value, bool):
-                if not math.isfinite(value) or (low is not None and value < low) or \
-                        (high is not None and value > high):
-                    raise ValueError(f'ForceLoopConfig.{f.name} must be in [{low}, {high}], '
-                                     f'got {value!r}')
+        """Validate the ranges (integers where the default is), then the tension order."""
+        check_ranges(self)
         if self.target_tension <= self.tension_threshold:
             raise ValueError('ForceLoopConfig.target_tension must exceed tension_threshold')
         if self.max_tension <= self.target_tension:
             raise ValueError('ForceLoopConfig.max_tension must exceed target_tension')
-        if int(self.tare_samples) != self.tare_samples or int(self.ik_iterations) != \
-                self.ik_iterations:
-            raise ValueError('ForceLoopConfig.tare_samples/ik_iterations must be integers')
 
     @property
     def dt(self) -> float:

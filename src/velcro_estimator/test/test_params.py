@@ -67,3 +67,39 @@ def test_parameter_file_merges_wildcard_and_node_sections(tmp_path):
     path.write_text('node_c: {}\n')
     with pytest.raises(ValueError, match='ros__parameters'):
         params.read_params_file(str(path), ['node_c'])
+
+
+@dataclass(frozen=True)
+class Ranged:
+    angle: float = param(0.5, 'an angle', low=0.0, high=math.pi / 2, deg=True)
+    count: int = param(3, 'a count', low=1, high=10)
+    gain: float = param(1.0, 'a gain', low=0.0)
+    name: str = param('x', 'no range: not checked')
+
+    def __post_init__(self):
+        params.check_ranges(self)
+
+
+def test_check_ranges_names_field_range_and_value():
+    with pytest.raises(ValueError, match=r'Ranged\.count must be an integer in \[1, 10\], '
+                                         r'got 11'):
+        Ranged(count=11)
+    with pytest.raises(ValueError, match=r'Ranged\.angle must be a number in '
+                                         r'\[0\.0, 1\.5707963267948966\] rad \(\[0, 90\] deg\), '
+                                         r'got -0\.1'):
+        Ranged(angle=-0.1)
+    with pytest.raises(ValueError, match=r'Ranged\.gain must be a number in \[0\.0, inf\]'):
+        Ranged(gain=-1.0)
+    for bad in (math.nan, math.inf, True, '1.0', None):
+        with pytest.raises(ValueError, match=r'Ranged\.gain must be a number'):
+            Ranged(gain=bad)
+    with pytest.raises(ValueError, match=r'Ranged\.count must be an integer'):
+        Ranged(count=2.5)
+
+
+def test_check_ranges_stores_int_and_float():
+    config = Ranged(angle=1, count=4.0, gain=2)
+    assert type(config.angle) is float and type(config.gain) is float and config.gain == 2.0
+    assert type(config.count) is int and config.count == 4
+    assert Ranged(name=None).name is None
+    assert Ranged(gain=1e300).gain == 1e300

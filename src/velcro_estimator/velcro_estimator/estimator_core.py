@@ -20,7 +20,6 @@ and counted, never used.  A dwell that collects too few samples within
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import math
 from typing import Dict, Optional, Sequence
 
 import numpy as np
@@ -28,7 +27,7 @@ import numpy as np
 from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
 from velcro_estimator.filter_step import (
     check_updates, filter_step, initialize, StepObservation)
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 from velcro_estimator.particle_filter import Estimate, ParticleFilter
 from velcro_estimator.strap_model import Action
 
@@ -52,14 +51,11 @@ class EstimatorNodeConfig:
                       high=2 ** 31 - 1)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.dwell_duration) and 0.0 <= self.dwell_duration <= 5.0):
-            raise ValueError(f'dwell_duration must be in [0, 5] s, got {self.dwell_duration!r}')
-        if isinstance(self.dwell_min_samples, bool) or int(self.dwell_min_samples) < 1:
-            raise ValueError(f'dwell_min_samples must be >= 1, got {self.dwell_min_samples!r}')
-        if not (math.isfinite(self.dwell_timeout) and self.dwell_timeout > self.dwell_duration):
-            raise ValueError('dwell_timeout must be finite and longer than dwell_duration')
-        if not (math.isfinite(self.tension_threshold) and self.tension_threshold >= 0.0):
-            raise ValueError(f'tension_threshold must be >= 0 N, got {self.tension_threshold!r}')
+        """Validate the ranges; the timeout must outlast the dwell."""
+        check_ranges(self)
+        if self.dwell_timeout <= self.dwell_duration:
+            raise ValueError(f'EstimatorNodeConfig.dwell_timeout ({self.dwell_timeout!r} s) '
+                             f'must be longer than dwell_duration ({self.dwell_duration!r} s)')
 
 
 class DwellTimeout(RuntimeError):

@@ -28,7 +28,7 @@ from typing import Tuple
 
 import numpy as np
 
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 
 UR_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
              'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
@@ -68,13 +68,11 @@ class GeometryConfig:
         object.__setattr__(self, 'joints', tuple(str(j) for j in self.joints))
         if not self.joints or len(set(self.joints)) != len(self.joints):
             raise ValueError(f'joints must be distinct names, got {self.joints!r}')
+        check_ranges(self)
         if self.force_sign not in (1.0, -1.0):
             raise ValueError(f'force_sign must be +1 or -1, got {self.force_sign!r}')
         if not self.base_frame or not self.tool_frame or not self.plane_frame:
             raise ValueError('base_frame, tool_frame and plane_frame must be non-empty')
-        if not (math.isfinite(self.initial_peeled) and 0.005 <= self.initial_peeled <= 2.0):
-            raise ValueError(
-                f'initial_peeled must be in [0.005, 2] m, got {self.initial_peeled!r}')
 
 
 def rpy_matrix(rpy) -> np.ndarray:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, is_dataclass, MISSING
 import math
+import numbers
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 DEG_SUFFIX = '_deg'
@@ -33,6 +34,42 @@ def param(default: Any = MISSING, doc: str = '', *, low: Optional[float] = None,
     if default_factory is not MISSING:
         return field(default_factory=default_factory, metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def check_ranges(config) -> None:
+    """
+    Validate every field of a config dataclass that :func:`param` gave a range.
+
+    The one range check of every config's ``__post_init__``: such a field must
+    be a finite real number (not a bool) in [low, high] (field units; a
+    ``deg`` field's message gives degrees too), and an integer when its
+    default is an int.  The value is stored as ``int`` or ``float`` (also on
+    frozen dataclasses).  Raises ``ValueError`` naming ``Class.field``, the
+    range and the value.  Fields without a range and cross-field rules are
+    left to the caller.
+    """
+    for f in fields(config):
+        meta = f.metadata or {}
+        low, high = meta.get('low'), meta.get('high')
+        if low is None and high is None:
+            continue
+        value = getattr(config, f.name)
+        where = f'{type(config).__name__}.{f.name}'
+        span = f'[{"-inf" if low is None else low}, {"inf" if high is None else high}]'
+        if meta.get('deg'):
+            span += (f' rad ([{"-inf" if low is None else f"{math.degrees(low):g}"}, '
+                     f'{"inf" if high is None else f"{math.degrees(high):g}"}] deg)')
+        default = _default(f)
+        integer = isinstance(default, int) and not isinstance(default, bool)
+        kind = 'an integer' if integer else 'a number'
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ValueError(f'{where} must be {kind} in {span}, got {value!r}')
+        number = float(value)
+        if not math.isfinite(number) or (low is not None and value < low) \
+                or (high is not None and value > high) \
+                or (integer and not number.is_integer()):
+            raise ValueError(f'{where} must be {kind} in {span}, got {value!r}')
+        object.__setattr__(config, f.name, int(value) if integer else number)
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,13 @@ counted in ``rejected`` and its reason returned for the node to log.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import Optional
 
 import numpy as np
 from velcro_estimator.arm_kinematics import ArmModel
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 
 
 @dataclass(frozen=True)
@@ -33,14 +33,7 @@ class ArmSimConfig:
 
     def __post_init__(self) -> None:
         """Validate the ranges."""
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) \
-                    or not f.metadata['low'] <= value <= f.metadata['high']:
-                raise ValueError(f'ArmSimConfig.{f.name} must be in [{f.metadata["low"]}, '
-                                 f'{f.metadata["high"]}], got {value!r}')
-            object.__setattr__(self, f.name, float(value))
+        check_ranges(self)
 
 
 class ArmSim:

@@ -36,7 +36,7 @@ from typing import Optional
 
 import numpy as np
 from velcro_controller.planner import forbidden_zone
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 from velcro_estimator.strap_model import CostWeights, NON_PEELING, path_cost, PEELING
 from velcro_sim.scenarios import Scenario
 from velcro_sim.strap_sim import _finite, first_root, SurfaceStrap
@@ -45,13 +45,6 @@ from velcro_sim.strap_sim import _finite, first_root, SurfaceStrap
 _MIN_PEEL_DENOMINATOR = 1e-6
 # Wavelength ratio of the second sine of the spatial variation (irrational: no common period).
 _SECOND_WAVELENGTH = 1.0 / 1.618033988749895
-
-
-def _check(name: str, value: float, low: float, high: float,
-           low_open: bool = False) -> None:
-    if not math.isfinite(value) or value < low or value > high or (low_open and value == low):
-        raise ValueError(f'ElasticStrapConfig.{name} must be in '
-                         f'{"(" if low_open else "["}{low}, {high}], got {value!r}')
 
 
 @dataclass(frozen=True)
@@ -80,11 +73,7 @@ class ElasticStrapConfig:
 
     def __post_init__(self) -> None:
         """Validate every field against its range (ValueError naming it)."""
-        from dataclasses import fields
-        for f in fields(self):
-            value = _finite(getattr(self, f.name), f'ElasticStrapConfig.{f.name}')
-            object.__setattr__(self, f.name, value)
-            _check(f.name, value, f.metadata['low'], f.metadata['high'])
+        check_ranges(self)
 
     @property
     def weights(self) -> CostWeights:

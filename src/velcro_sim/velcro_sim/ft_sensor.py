@@ -21,13 +21,13 @@ sim cannot see primitives, only motion.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import Tuple
 
 import numpy as np
 from velcro_estimator.geometry import GeometryConfig, PlaneFrame
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 
 
 @dataclass(frozen=True)
@@ -52,21 +52,14 @@ class FTSensorConfig:
 
     def __post_init__(self) -> None:
         """Validate: finite scalars in range, biases three finite numbers."""
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name.endswith('_bias'):
-                vector = tuple(float(v) for v in value)
-                if len(vector) != 3 or not all(math.isfinite(v) for v in vector):
-                    raise ValueError(f'FTSensorConfig.{f.name} must be 3 finite numbers, '
-                                     f'got {value!r}')
-                object.__setattr__(self, f.name, vector)
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) \
-                    or not f.metadata['low'] <= value <= f.metadata['high']:
-                raise ValueError(f'FTSensorConfig.{f.name} must be in [{f.metadata["low"]}, '
-                                 f'{f.metadata["high"]}], got {value!r}')
-            object.__setattr__(self, f.name, float(value))
+        check_ranges(self)
+        for name in ('force_bias', 'torque_bias'):
+            value = getattr(self, name)
+            vector = tuple(float(v) for v in value)
+            if len(vector) != 3 or not all(math.isfinite(v) for v in vector):
+                raise ValueError(f'FTSensorConfig.{name} must be 3 finite numbers, '
+                                 f'got {value!r}')
+            object.__setattr__(self, name, vector)
 
 
 class FTSensor:

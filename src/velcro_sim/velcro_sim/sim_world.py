@@ -28,7 +28,7 @@ from typing import Optional, Tuple
 import numpy as np
 from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.geometry import GeometryConfig
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 from velcro_sim import generators
 from velcro_sim.arm_sim import ArmSim, ArmSimConfig
 from velcro_sim.elastic_strap import ElasticStrap, ElasticStrapConfig, StrapTick
@@ -67,16 +67,7 @@ class SimNodeConfig:
 
     def __post_init__(self) -> None:
         """Validate rates, seeds and the scenario source."""
-        for name in ('rate', 'state_rate', 'marker_rate', 'max_dt'):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value <= 0.0:
-                raise ValueError(f'SimNodeConfig.{name} must be finite and > 0, got {value!r}')
-            object.__setattr__(self, name, float(value))
-        for name in ('seed', 'index', 'noise_seed'):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f'SimNodeConfig.{name} must be an integer >= 0, got {value!r}')
+        check_ranges(self)
         if not self.scenario_file and self.shape not in generators.SHAPES:
             raise ValueError(f'SimNodeConfig.shape must be one of {generators.SHAPES}, '
                              f'got {self.shape!r}')
