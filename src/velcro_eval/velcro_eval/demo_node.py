@@ -220,15 +220,10 @@ def _sim_params(args) -> Dict[str, Any]:
 
 def _placement(args, log_dir: Path) -> List[Path]:
     """Fit the strap plane for the simulated configuration; return its parameter file."""
-    from velcro_eval.evaluate import load_scenario_file, make_scenario
-    from velcro_eval.placement import episode_tips, fit_placement, placement_params_file
+    from velcro_eval.placement import configuration_placement, placement_params_file
 
-    if args.scenario:
-        scenario = load_scenario_file(args.scenario)[args.name]
-    else:
-        scenario = make_scenario(args.shape, args.seed, args.index)
-    origin, rpy, margin = fit_placement(episode_tips(scenario, args.seed, args.shape,
-                                                     args.index))
+    origin, rpy, margin = configuration_placement(args.scenario, args.name, args.shape,
+                                                  args.seed, args.index)
     if margin <= 0.0:
         print(f'[demo] warning: the strap does not fit in the UR5 reach ({margin:.3f} m)',
               file=sys.stderr)

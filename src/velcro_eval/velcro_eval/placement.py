@@ -87,6 +87,23 @@ def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: fl
             margin)
 
 
+def configuration_placement(scenario_file: str, name: str, shape: str, seed: int,
+                            index: int):
+    """
+    Return (origin, rpy, margin) of one configuration's fitted placement.
+
+    The scenario is ``name`` of ``scenario_file`` when a file is given, else
+    the generated ``shape`` of ``seed`` and ``index``; see ``fit_placement``.
+    """
+    from velcro_eval.evaluate import load_scenario_file, make_scenario
+
+    if scenario_file:
+        scenario = load_scenario_file(scenario_file)[name]
+    else:
+        scenario = make_scenario(shape, seed, index)
+    return fit_placement(episode_tips(scenario, seed, shape, index))
+
+
 def placement_params_file(path, origin, rpy) -> None:
     """Write a ``/**`` parameter file with the placement (for every node)."""
     with open(path, 'w', encoding='utf-8') as stream:
@@ -101,8 +118,6 @@ def main(argv=None) -> int:
     import argparse
     import sys
 
-    from velcro_eval.evaluate import load_scenario_file, make_scenario
-
     parser = argparse.ArgumentParser(description='Write the strap-plane placement of one '
                                      'configuration as a /** ROS 2 parameter file.')
     parser.add_argument('--shape', default='flat')
@@ -112,12 +127,8 @@ def main(argv=None) -> int:
     parser.add_argument('--name')
     parser.add_argument('--out', default='-', help='file to write (default: stdout)')
     args = parser.parse_args(argv)
-    if args.scenario:
-        scenario = load_scenario_file(args.scenario)[args.name]
-    else:
-        scenario = make_scenario(args.shape, args.seed, args.index)
-    origin, rpy, margin = fit_placement(episode_tips(scenario, args.seed, args.shape,
-                                                     args.index))
+    origin, rpy, margin = configuration_placement(args.scenario, args.name, args.shape,
+                                                  args.seed, args.index)
     out = '/dev/stdout' if args.out == '-' else args.out
     placement_params_file(out, origin, rpy)
     print(f'# margin inside the reach annulus: {margin:.3f} m', file=sys.stderr)
