@@ -35,7 +35,7 @@ from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJ
 from velcro_estimator.filter_step import (
     check_updates, filter_step, initialize, StepObservation)
 from velcro_estimator.hinge_track import rotation_from_path
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 from velcro_estimator.particle_filter import Estimate, ParticleFilter
 from velcro_estimator.strap_model import Action
 
@@ -67,14 +67,11 @@ class EstimatorNodeConfig:
                               high=0.01)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.dwell_duration) and 0.0 <= self.dwell_duration <= 5.0):
-            raise ValueError(f'dwell_duration must be in [0, 5] s, got {self.dwell_duration!r}')
-        if isinstance(self.dwell_min_samples, bool) or int(self.dwell_min_samples) < 1:
-            raise ValueError(f'dwell_min_samples must be >= 1, got {self.dwell_min_samples!r}')
-        if not (math.isfinite(self.dwell_timeout) and self.dwell_timeout > self.dwell_duration):
-            raise ValueError('dwell_timeout must be finite and longer than dwell_duration')
-        if not (math.isfinite(self.tension_threshold) and self.tension_threshold >= 0.0):
-            raise ValueError(f'tension_threshold must be >= 0 N, got {self.tension_threshold!r}')
+        """Validate the ranges; the timeout must outlast the dwell."""
+        check_ranges(self)
+        if self.dwell_timeout <= self.dwell_duration:
+            raise ValueError(f'EstimatorNodeConfig.dwell_timeout ({self.dwell_timeout!r} s) '
+                             f'must be longer than dwell_duration ({self.dwell_duration!r} s)')
 
 
 class DwellTimeout(RuntimeError):
