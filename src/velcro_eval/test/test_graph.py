@@ -19,6 +19,7 @@ import subprocess
 import sys
 
 import pytest
+from velcro_eval.demo_node import SIM_STALE_TIMEOUT
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = HERE / 'graph_scenarios.yaml'
@@ -76,7 +77,10 @@ def test_sim_swap_with_another_arm_publisher(tmp_path):
         '/**:\n  ros__parameters:\n'
         '    plane_origin: [-0.2, 0.25, 0.1]\n'
         '    plane_rpy: [0.0, 0.0, 0.5]\n'
-        '    tool_offset: [0.0, 0.0, 0.05]\n')
+        '    tool_offset: [0.0, 0.0, 0.05]\n'
+        # A Python arm on a loaded machine stalls for longer than a real driver: the
+        # allowance the demo gives its own Python sim (demo_node.SIM_STALE_TIMEOUT).
+        f'velcro_force_loop:\n  ros__parameters:\n    stale_timeout: {SIM_STALE_TIMEOUT}\n')
     env = domain_env(2)
     arm = subprocess.Popen([sys.executable, str(HERE / 'fake_arm.py'), '--params', str(params)],
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
