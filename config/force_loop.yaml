@@ -28,6 +28,7 @@ velcro_force_loop:
     relax_tolerance: 1.0                 # a rotation starts once the tension is within this above the target [N]
     relax_rate: 0.01                     # offset rate limit while relaxing (no overshoot into slack) [m/s]
     relax_timeout: 0.5                   # longest wait for that relaxation before rotating anyway [s]
+    force_limit_lag: 0.03                # sensing and actuation delay a peel allows for as it nears the force limit [s]
     settle_timeout: 0.5                  # longest wait after the trajectory for the command to settle and the tension to return to its band [s]
     relief_distance: 0.005               # move towards the hinge after a force-limit stop [m]
     joint_velocity_limit: 1.0            # joint command velocity limit [rad/s]

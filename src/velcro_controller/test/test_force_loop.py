@@ -259,6 +259,24 @@ def test_force_limit_relieves_and_aborts():
     assert rig.tensions[-1] < 2.0            # relieved towards the hinge
 
 
+@pytest.mark.parametrize('lag', [0.03, 0.0])
+def test_a_stuck_peel_slows_down_before_the_force_limit(lag):
+    # The stiff strap (4 kN at r = 0.1 m: 40 N/mm) with its peel force raised to
+    # 40 N over a 10 N limit, so nothing peels: the pull is a stiff spring.
+    config = ForceLoopConfig(max_tension=10.0, strap_ea=4000.0, force_limit_lag=lag)
+    rig = Rig(config=config, ea=4000.0)
+    rig.strap.peel_force = lambda tip, r: 40.0
+    _pretension(rig)
+    result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.02,
+                          hinge=tuple(rig.strap.hinge)))
+    assert not result.success and result.reason == 'force_limit'
+    overshoot = max(rig.tensions) / config.max_tension
+    if lag > 0.0:
+        assert overshoot < 1.1           # slowed on the way: within 10 % of the limit
+    else:
+        assert overshoot > 1.2           # at full speed the sensing delay overshoots
+
+
 def test_goal_max_force_overrides_the_limit():
     rig = Rig()
     _pretension(rig)

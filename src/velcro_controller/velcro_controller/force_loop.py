@@ -117,6 +117,9 @@ class ForceLoopConfig:
                               low=1e-4, high=0.5)
     relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
                                  'anyway [s]', low=0.0, high=10.0)
+    force_limit_lag: float = param(0.03, 'sensing and actuation delay a peel allows for as it '
+                                   'nears the force limit (a stuck strap is a stiff spring) [s]',
+                                   low=0.0, high=1.0)
     settle_timeout: float = param(0.5, 'longest wait after the trajectory for the joint '
                                   'command to catch up and the tension to return to its band '
                                   '(then the primitive ends, taut or not) [s]',
@@ -329,6 +332,7 @@ class ForceLoop:
         self._relaxing = False
         self._above = 0
         self._last_good_direction: Optional[np.ndarray] = None
+        self._clock = 0.0
 
     def start(self, goal: Goal, now: float, tare: bool = True) -> Optional[Result]:
         """
@@ -607,6 +611,8 @@ class ForceLoop:
                 self._relaxing = False
                 self._t0 = now
             t = 0.0                        # the rotation's clock starts after the relaxation
+        if goal.type == PEELING:
+            t = self._peel_clock(tension)
         nominal, progress = self._traj.at(t)
         out = self._out_direction(force, tension, nominal)
         # Gain schedule on k = EA / r, r the nominal distance to the hinge.
@@ -665,6 +671,31 @@ class ForceLoop:
             if (self._settled() and held) or t > self._traj.duration + cfg.settle_timeout:
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
+
+    def _peel_clock(self, tension: float) -> float:
+        """
+        Advance a peel's trajectory clock no faster than the force limit allows.
+
+        A strap that will not peel turns the pull into a stiff spring of
+        k = EA / r (10-40 N/mm): the tension then rises at k v, and the loop sees
+        it ``force_limit_lag`` late, so the tip may move at most
+        (limit - tension) / (k lag) for the limit still to hold.  A peeling strap
+        keeps the tension at its peel force, far below the limit: full speed.
+        """
+        cfg = self.config
+        goal = self._goal
+        limit = goal.max_force if goal.max_force > 0.0 else cfg.max_tension
+        radius = float(np.linalg.norm(self._start_tip - np.asarray(goal.hinge)))
+        if not 0.01 <= radius <= 2.0:          # no hinge given: the stiffest strap
+            radius = max(self.arm.geometry.initial_peeled, 0.01)
+        stiffness = cfg.strap_ea / radius
+        allowed = max(limit - tension, 0.0) / (stiffness * max(cfg.force_limit_lag, 1e-9))
+        _, speed, _ = self._traj.path_state(self._clock)
+        feed = 1.0
+        if cfg.force_limit_lag > 0.0 and speed > 1e-9:
+            feed = min(max(allowed / speed, 0.02), 1.0)
+        self._clock += feed * cfg.dt
+        return self._clock
 
     def _settled(self) -> bool:
         """Return True when the joint command has caught up with the IK solution."""

@@ -189,12 +189,12 @@ class GraphSim:
 
             def execute(plan) -> Outcome:
                 action = plan.action
+                hinge = np.asarray(belief['last'].estimate.mean)[[HX, HY]]
+                hinge = (float(hinge[0]), float(hinge[1]))      # as the planner node sends it
                 if action.s == PEELING:
-                    goal = Goal(PEELING, alpha=action.alpha, distance=action.d)
+                    goal = Goal(PEELING, alpha=action.alpha, distance=action.d, hinge=hinge)
                 else:
-                    hinge = np.asarray(belief['last'].estimate.mean)[[HX, HY]]
-                    goal = Goal(NON_PEELING, delta_phi=action.dphi,
-                                hinge=(float(hinge[0]), float(hinge[1])))
+                    goal = Goal(NON_PEELING, delta_phi=action.dphi, hinge=hinge)
                 return conversions.outcome_from_result(self.primitive(goal))
 
             def estimate(plan, outcome) -> Belief:
@@ -237,6 +237,8 @@ class GraphSim:
             'success': success, 'reason': reason or 'success', 'cost': cost,
             'steps': int(out.steps) if out is not None else 0, 'wall_s': self.now,
             'hinge_rmse_m': rms(dh), 'theta_rmse_deg': math.degrees(rms(dth)),
+            'theta_error_deg': [math.degrees(abs(float(dth[k]))) for k in (0, -1)]
+            if len(dth) else None,                         # at the first and last estimate
             'max_tension_n': self.max_tension,
             'rotation_taut_fraction': (self.rotation_taut / self.rotation_cycles
                                        if self.rotation_cycles else None),
