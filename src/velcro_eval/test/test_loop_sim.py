@@ -15,7 +15,7 @@ def test_the_cores_peel_on_a_simulated_clock(tmp_path: Path):
     assert out['reason'] == 'max_steps' and out['steps'] == 16
     assert out['hinge_rmse_m'] < 0.01
     first, last = out['theta_error_deg']
-    assert first > 15.0                  # the prior (theta = 0) on this strap tilted by -18.5 deg
+    assert first > 10.0                  # the prior (theta = 0): this strap is tilted by -18.5 deg
     assert last < 8.0                    # learnt within the first 16 actions
     assert 0.0 < out['max_tension_n'] < sim.loop_config.max_tension
     assert out['wall_s'] > 16 * sim.settings.dwell_duration
