@@ -43,6 +43,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
 from sensor_msgs.msg import JointState
+from velcro_estimator.strap_model import wrap_angle
 from velcro_eval.graph import Graph
 from velcro_msgs.action import PeelEpisode
 from velcro_msgs.msg import FilterStep, PeelingEstimate, StrapState
@@ -171,7 +172,7 @@ class Monitor:
                                'truth_finished': None, 'truth_forbidden': None}
         if pairs:
             dh = [math.hypot(e.hinge_x - t.hinge_x, e.hinge_y - t.hinge_y) for e, t in pairs]
-            dth = [math.remainder(e.theta - t.theta, 2.0 * math.pi) for e, t in pairs]
+            dth = [wrap_angle(e.theta - t.theta) for e, t in pairs]
             out['hinge_rmse_m'] = float(np.sqrt(np.mean(np.square(dh))))
             out['theta_rmse_deg'] = math.degrees(float(np.sqrt(np.mean(np.square(dth)))))
         if truths:
@@ -219,15 +220,10 @@ def _sim_params(args) -> Dict[str, Any]:
 
 def _placement(args, log_dir: Path) -> List[Path]:
     """Fit the strap plane for the simulated configuration; return its parameter file."""
-    from velcro_eval.evaluate import load_scenario_file, make_scenario
-    from velcro_eval.placement import episode_tips, fit_placement, placement_params_file
+    from velcro_eval.placement import configuration_placement, placement_params_file
 
-    if args.scenario:
-        scenario = load_scenario_file(args.scenario)[args.name]
-    else:
-        scenario = make_scenario(args.shape, args.seed, args.index)
-    origin, rpy, margin = fit_placement(episode_tips(scenario, args.seed, args.shape,
-                                                     args.index))
+    origin, rpy, margin = configuration_placement(args.scenario, args.name, args.shape,
+                                                  args.seed, args.index)
     if margin <= 0.0:
         print(f'[demo] warning: the strap does not fit in the UR5 reach ({margin:.3f} m)',
               file=sys.stderr)

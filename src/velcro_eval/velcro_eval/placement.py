@@ -23,6 +23,7 @@ import math
 from typing import Tuple
 
 import numpy as np
+from velcro_estimator.strap_model import wrap_angle
 
 #: Reach of the UR5's tip with the default tool orientation (pointing down) in the
 #: horizontal plane through the base: inner and outer radius about the base axis [m].
@@ -81,9 +82,26 @@ def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: fl
     c, s = math.cos(yaw), math.sin(yaw)
     # base = origin + Rz(yaw) @ plane: the plane point `centre` lands at (shift, rho).
     origin_xy = np.array([shift, rho]) - np.array([[c, -s], [s, c]]) @ centre
-    yaw = math.remainder(yaw, 2.0 * math.pi)
+    yaw = wrap_angle(yaw)
     return ((float(origin_xy[0]), float(origin_xy[1]), float(height)), (0.0, 0.0, yaw),
             margin)
+
+
+def configuration_placement(scenario_file: str, name: str, shape: str, seed: int,
+                            index: int):
+    """
+    Return (origin, rpy, margin) of one configuration's fitted placement.
+
+    The scenario is ``name`` of ``scenario_file`` when a file is given, else
+    the generated ``shape`` of ``seed`` and ``index``; see ``fit_placement``.
+    """
+    from velcro_eval.evaluate import load_scenario_file, make_scenario
+
+    if scenario_file:
+        scenario = load_scenario_file(scenario_file)[name]
+    else:
+        scenario = make_scenario(shape, seed, index)
+    return fit_placement(episode_tips(scenario, seed, shape, index))
 
 
 def placement_params_file(path, origin, rpy) -> None:
@@ -100,8 +118,6 @@ def main(argv=None) -> int:
     import argparse
     import sys
 
-    from velcro_eval.evaluate import load_scenario_file, make_scenario
-
     parser = argparse.ArgumentParser(description='Write the strap-plane placement of one '
                                      'configuration as a /** ROS 2 parameter file.')
     parser.add_argument('--shape', default='flat')
@@ -111,12 +127,8 @@ def main(argv=None) -> int:
     parser.add_argument('--name')
     parser.add_argument('--out', default='-', help='file to write (default: stdout)')
     args = parser.parse_args(argv)
-    if args.scenario:
-        scenario = load_scenario_file(args.scenario)[args.name]
-    else:
-        scenario = make_scenario(args.shape, args.seed, args.index)
-    origin, rpy, margin = fit_placement(episode_tips(scenario, args.seed, args.shape,
-                                                     args.index))
+    origin, rpy, margin = configuration_placement(args.scenario, args.name, args.shape,
+                                                  args.seed, args.index)
     out = '/dev/stdout' if args.out == '-' else args.out
     placement_params_file(out, origin, rpy)
     print(f'# margin inside the reach annulus: {margin:.3f} m', file=sys.stderr)
