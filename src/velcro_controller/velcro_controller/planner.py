@@ -169,9 +169,11 @@ class PlannerConfig:
                                high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg)', deg=True)
-    explore_dphi: float = param(math.radians(-20.0), 'delta phi of the exploratory action '
-                                '(Algorithm 1: -45 deg; -20 deg triangulates the hinge to '
-                                '~3 mm at 45 % of the cost)', deg=True)
+    explore_dphi: float = param(-math.pi / 6.0, 'delta phi of the exploratory action '
+                                '(Algorithm 1: -45 deg; -30 deg triangulates the hinge to '
+                                '~2 mm at 60 % of the cost; -20 deg costs less but the graph '
+                                "fits the executed angle to the tip path's arc less well)",
+                                deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
                                       'exceeds this', deg=True)
     full_obs_tolerance: float = param(1e-9, 'reorient threshold of the Full-Obs baseline [rad]',

@@ -49,7 +49,7 @@ ABLATION = (
     ('no initial triangulation', {'explore_until_theta': False}, {}),
     ('blind peels in the least risky direction (off: force limit on the graph)',
      {'blind_peel_search': True}, {}),
-    ('explorations of -30 deg (round 1)', {'explore_dphi_deg': -30.0}, {}),
+    ('explorations of -20 deg', {'explore_dphi_deg': -20.0}, {}),
     ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
     ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
@@ -292,7 +292,7 @@ def build_markdown(doc: dict) -> str:
         'rotation geometry (tips before and after a rotation pin the hinge and r), the '
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
-        'then explore every 5 cm or sooner on a curved track, -20 deg) and the look-ahead guard; '
+        'then explore every 5 cm or sooner on a curved track, -30 deg) and the look-ahead guard; '
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
