@@ -126,3 +126,14 @@ def test_the_taut_path_between_steps_measures_a_rotation(arm):
     off.on_wrench(0.5, 'tool0', tool_force(arm, 2.0, PHI_TRUE + math.pi))
     off.request(1.0, 2, UPDATE, Action(0.0, 0.0, 1, math.radians(-25.0)), ('F1', 'F2'))
     assert off.poll(feed(off, arm, 1.0)).observation.executed_dphi is None
+
+
+@pytest.mark.parametrize('tension', [0.8, 3.0])
+def test_a_dwell_reports_the_standard_error_of_its_beta(arm, tension):
+    core = make_core(arm)
+    core.request(0.0, 1, INITIALIZE, None)
+    done = core.poll(feed(core, arm, 0.0, tension=tension, samples=400, seed=4))
+    # 0.2 N per axis (the in-plane part of it), 400 samples: 0.01 N / tension [rad],
+    # within 20 % (the sample std of 400 draws, and the plane's tilt in the tool frame).
+    expected = 0.2 / math.sqrt(400) / tension
+    assert done.observation.beta_std == pytest.approx(expected, rel=0.2)

@@ -215,9 +215,13 @@ class EstimatorCore:
                     'publishing and the joint state complete?')
             return None
         self.pending = None
-        force = np.mean(np.asarray(request.forces), axis=0)
+        forces = np.asarray(request.forces)
+        force = np.mean(forces, axis=0)
         tip = np.mean(np.asarray(request.tips), axis=0)
         beta, tension = beta_and_tension(force)
+        # The mean's direction error: the spread across it over sqrt(N), over the tension.
+        across = forces @ np.array([-math.sin(beta), math.cos(beta)])
+        beta_std = float(np.std(across) / math.sqrt(len(forces)) / max(tension, 1e-9))
         taut = tension >= cfg.tension_threshold
         executed = None
         action = request.action
@@ -226,7 +230,8 @@ class EstimatorCore:
                 and taut and before is not None):
             executed = rotation_from_path(np.reshape(request.path, (-1, 2)), before, tip,
                                           action.dphi, cfg.path_sigma)
-        obs = StepObservation(tip=tip, beta=beta, taut=taut, executed_dphi=executed)
+        obs = StepObservation(tip=tip, beta=beta, taut=taut, executed_dphi=executed,
+                              beta_std=min(beta_std, math.pi))
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)
         else:

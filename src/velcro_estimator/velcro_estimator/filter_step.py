@@ -38,12 +38,15 @@ class StepObservation:
     hinge, measured from its tip path
     (:func:`velcro_estimator.hinge_track.rotation_from_path`); None: the
     commanded angle (the ideal execution about the true hinge).
+    ``beta_std`` [rad]: the standard error of this beta beyond sigma_1 (the
+    dwell's white noise over its tension); 0: none.
     """
 
     tip: np.ndarray
     beta: float
     taut: bool = True
     executed_dphi: Optional[float] = None
+    beta_std: float = 0.0
 
 
 def check_updates(updates: Sequence[str]) -> tuple:
@@ -73,7 +76,7 @@ def filter_step(pf: ParticleFilter, action: Action, updates: Sequence[str],
     pf.predict(action)
     for update in updates:
         if update == F1 and obs.taut:
-            z = pf.update_beta(float(obs.beta)).health_index
+            z = pf.update_beta(float(obs.beta), float(obs.beta_std)).health_index
         elif update == F2 and obs.taut:
             pf.update_tip(tip)
             if (pf.config.rotation_update and not action.is_peeling and before is not None):

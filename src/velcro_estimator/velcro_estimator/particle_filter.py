@@ -666,19 +666,22 @@ class ParticleFilter:
 
     # ------------------------------------------------------------------ updates
 
-    def update_beta(self, beta) -> UpdateInfo:
+    def update_beta(self, beta, extra_std: float = 0.0) -> UpdateInfo:
         """
         F1, eq. (5): weight by beta, resample the phi column only.
 
+        ``extra_std`` [rad] (beyond the paper): this measurement's own noise, in
+        quadrature with sigma_1 (e.g. a dwell's standard error at a low tension).
         Also computes the health index z from the unnormalized likelihoods
         (peak 1) of the predicted particles, before resampling.
         """
         beta = _finite_scalar(beta, 'beta')
+        extra_std = _finite_scalar(extra_std, 'extra_std')
         self._require()
         cfg = self.config
         X = self._X
         innov = wrap_angle(beta - math.pi - X[:, PHI])
-        innov *= 1.0 / cfg.sigma_beta
+        innov *= 1.0 / math.hypot(cfg.sigma_beta, extra_std)
         log_lik = innov * innov
         log_lik *= -0.5
         # Unnormalized Gaussian likelihood, peak 1 at zero innovation: the
