@@ -43,6 +43,7 @@ LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
 BEST_EFFORT = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
 METHODS = ('pf_heuristic', 'full_obs')
+PRETENSION_RETRY_WAIT = 1.0      # [s] before the one retry of a pretension stopped on stale input
 PRIMITIVE_NAMES = {MotionPrimitive.PEELING: 'peel', MotionPrimitive.NON_PEELING: 'rotate',
                    MotionPrimitive.PRETENSION: 'pretension'}
 
@@ -181,6 +182,12 @@ class PlannerNode(Node):
         pretension = conversions.fill_pretension_goal(
             ExecutePrimitive.Goal(), settings.pretension_alpha, settings.pretension_travel)
         outcome = self._primitive(pretension, goal_handle)
+        if outcome.failure == 'stale_input':
+            # The arm stalled before anything moved far (a driver or sim starting up):
+            # the force loop held; tare and pretension once more.
+            self.get_logger().warn('pretension stopped on stale input: trying once more')
+            time.sleep(PRETENSION_RETRY_WAIT)
+            outcome = self._primitive(pretension, goal_handle)
         if outcome.failure:
             raise EpisodeAborted(outcome.failure)
         if outcome.slack:
