@@ -29,7 +29,7 @@ from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.geometry import GeometryConfig
 
 RATE = 250.0
-EA = 300.0          # N: axial stiffness
+EA = 300.0          # N: axial stiffness (the params file's velcro_force_loop.strap_ea wins)
 PEEL = 3.0          # N: peel force at psi = 90 deg
 NOISE = 0.1         # N per axis
 
@@ -76,6 +76,8 @@ def main() -> int:
     parser.add_argument('--slack', type=float, default=0.003)
     args = parser.parse_args()
     geometry = params.load(GeometryConfig, args.params, ['fake_arm'])
+    global EA
+    EA = float(params.read_params_file(args.params, ['velcro_force_loop']).get('strap_ea', EA))
     arm = ArmModel(geometry)
     r0 = geometry.initial_peeled
     strap = FlatStrap(args.length, r0)
