@@ -688,11 +688,10 @@ class ForceLoop:
         radius = float(np.linalg.norm(self._start_tip - np.asarray(goal.hinge)))
         if not 0.01 <= radius <= 2.0:          # no hinge given: the stiffest strap
             radius = max(self.arm.geometry.initial_peeled, 0.01)
-        stiffness = cfg.strap_ea / radius
-        allowed = max(limit - tension, 0.0) / (stiffness * max(cfg.force_limit_lag, 1e-9))
         _, speed, _ = self._traj.path_state(self._clock)
         feed = 1.0
         if cfg.force_limit_lag > 0.0 and speed > 1e-9:
+            allowed = max(limit - tension, 0.0) * radius / (cfg.strap_ea * cfg.force_limit_lag)
             feed = min(max(allowed / speed, 0.02), 1.0)
         self._clock += feed * cfg.dt
         return self._clock

@@ -51,6 +51,11 @@ class Triangulation:
     r_std: float
 
 
+def signed_angle(a, b) -> float:
+    """Return the angle (-pi, pi] that turns the plane vector ``a`` onto ``b``."""
+    return math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
+
+
 def rotation_from_path(path, tip_before, tip_after, dphi: float, sigma: float,
                        min_span: float = math.radians(5.0)) -> Optional[float]:
     """
@@ -80,8 +85,7 @@ def rotation_from_path(path, tip_before, tip_after, dphi: float, sigma: float,
     centre, _, rms, _ = fit
     if rms > 4.0 * sigma:
         return None
-    a, b = t0 - centre, t1 - centre
-    swept = math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
+    swept = signed_angle(t0 - centre, t1 - centre)
     if abs(swept) < min_span or swept * dphi <= 0.0 or abs(swept - dphi) > 0.5 * abs(dphi):
         return None
     return swept

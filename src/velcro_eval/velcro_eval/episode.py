@@ -38,7 +38,7 @@ from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
 from velcro_estimator.estimator_core import EstimatorNodeConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
-from velcro_estimator.hinge_track import rotation_from_path
+from velcro_estimator.hinge_track import rotation_from_path, signed_angle
 from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA, wrap_angle
 
 METHODS = ('full_obs', 'pf_heuristic')
@@ -401,8 +401,7 @@ def rotation_about(tip, centre, hinge, dphi: float) -> float:
     cos, sin = math.cos(dphi), math.sin(dphi)
     v = tip - centre
     end = centre + np.array([cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]])
-    a, b = tip - hinge, end - hinge
-    return math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
+    return signed_angle(tip - hinge, end - hinge)
 
 
 def _rms(values: List[float]) -> float:
