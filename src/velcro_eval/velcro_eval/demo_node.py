@@ -199,12 +199,14 @@ class Monitor:
                 if len(values) else None}
 
     def trace(self) -> List[Dict[str, Any]]:
-        """Return every estimate with the ground truth when it arrived (JSON-ready)."""
+        """Return every estimate (with the primitive it reflects) and the truth at its arrival."""
         with self.lock:
             pairs = list(self.pairs)
         fields = ('hinge_x', 'hinge_y', 'theta', 'phi', 'peeled_length')
-        return [{'seq': int(e.primitive_seq), 'estimate': [float(getattr(e, f)) for f in fields],
-                 'truth': [float(getattr(t, f)) for f in fields], 'tension': float(t.tension)}
+        return [{'seq': int(e.primitive_seq), 'primitive': self.kinds.get(int(e.primitive_seq)),
+                 'estimate': [float(getattr(e, f)) for f in fields],
+                 'truth': [float(getattr(t, f)) for f in fields],
+                 'true_tip': [float(t.tip_x), float(t.tip_y)], 'tension': float(t.tension)}
                 for e, t in pairs]
 
     def readers(self, topic: str) -> List[str]:
