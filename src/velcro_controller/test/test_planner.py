@@ -8,8 +8,7 @@ import os
 import numpy as np
 import pytest
 from velcro_controller.planner import (
-    BLIND_PEEL_OFFSETS, forbidden_zone, FullObsPlanner, HeuristicPlanner, load_planner_yaml,
-    PlannerConfig)
+    forbidden_zone, FullObsPlanner, HeuristicPlanner, load_planner_yaml, PlannerConfig)
 
 
 @dataclass
@@ -297,13 +296,12 @@ def test_explore_until_theta_triangulates_before_the_first_peel():
     planner = HeuristicPlanner(cfg, np.random.default_rng(0))
     e = est(0.0, math.pi / 2)
     e.theta_fit = None
-    phases = []
-    for _ in range(4):
-        step = planner.next_step(e)
-        phases.append(step.phase)
+    steps = [planner.next_step(e) for _ in range(4)]
     # Explore, rotate back (the exploration may have turned towards the
     # surface), peel once, explore again (now two hinges: a theta).
-    assert phases == ['explore', 'reorient', 'peel', 'explore']
+    assert [step.phase for step in steps] == ['explore', 'reorient', 'peel', 'explore']
+    # The peel takes Algorithm 1's theta + 45 deg on the mean theta.
+    assert steps[2].action.alpha == pytest.approx(math.pi / 4)
 
 
 def test_shipped_planner_yaml_equals_the_defaults():
@@ -314,35 +312,3 @@ def test_shipped_planner_yaml_equals_the_defaults():
     assert load_planner_yaml(path) == PlannerConfig()
     for spec in params.specs(PlannerConfig):
         assert spec.doc and not spec.doc.startswith('PlannerConfig.'), spec.name
-
-
-def _blind_peel(cfg, particles):
-    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
-    e = est(0.0, math.pi / 2, r=0.1)
-    e.theta_fit = None
-    phases = [planner.next_step(e, particles).phase for _ in range(2)]
-    assert phases == ['explore', 'reorient']
-    step = planner.next_step(e, particles)
-    assert step.phase == 'peel'
-    return planner, step
-
-
-def test_blind_peel_takes_the_least_risky_direction_over_the_prior():
-    # theta unknown: the cloud holds surfaces at psi = 18 deg (theta = 72 deg)
-    # and psi = 90 deg.  Algorithm 1's theta + 45 deg on the mean (alpha = 45
-    # deg) pushes into the surface of the first half (psi -> 14 deg, inside the
-    # guarded 15 deg); along the strap (alpha = 90 deg) psi grows to 18.7 deg
-    # (15.8 after the guard's curvature allowance).
-    parts = np.tile([0.1, 0.02, 0.0, math.pi / 2, 0.1], (200, 1))
-    parts[::2, 2] = math.radians(72.0)
-    cfg = replace(GUARD, explore_until_theta=True, blind_peel_search=True)
-    planner, step = _blind_peel(cfg, parts)
-    candidates = [math.pi / 2 + off for off in BLIND_PEEL_OFFSETS]
-    risks = [planner.peel_risk(est(0.0, math.pi / 2, r=0.1).mean, parts, None, a, 0.01)
-             for a in candidates]
-    assert risks[0] == pytest.approx(0.5)                  # Algorithm 1's direction
-    assert risks[-1] == 0.0                                # along the strap
-    assert step.action.alpha == pytest.approx(candidates[int(np.argmin(risks))])
-    # Switched off: Algorithm 1's theta + 45 deg on the mean theta.
-    _, step = _blind_peel(replace(cfg, blind_peel_search=False), parts)
-    assert step.action.alpha == pytest.approx(math.pi / 4)

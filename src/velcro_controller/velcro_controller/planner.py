@@ -57,10 +57,6 @@ from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA, 
 HALF_PI = 0.5 * math.pi
 
 
-#: alpha - phi of the candidate peels before theta is measured (blind_peel_search):
-#: from Algorithm 1's theta + 45 deg at the prior's psi = 90 deg to along the strap.
-BLIND_PEEL_OFFSETS = tuple(math.radians(a) for a in (-45.0, -30.0, -15.0, 0.0))
-
 REORIENT = 'reorient'
 PEEL = 'peel'
 EXPLORE = 'explore'
@@ -210,9 +206,6 @@ class PlannerConfig:
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
-    blind_peel_search: bool = param(False, 'before theta is measured, peel in the direction '
-                                    '(alpha - phi in -45..0 deg) the guard finds least risky '
-                                    'over the prior (Algorithm 1: theta + 45 deg)')
 
     def __post_init__(self) -> None:
         _check_range('step_length', self.step_length, 0.0, 0.1, low_open=True)
@@ -235,7 +228,7 @@ class PlannerConfig:
         _check_range('guard_curvature', self.guard_curvature, 0.0, 1000.0)
         _check_range('guard_max_peel', self.guard_max_peel, 0.0, 1.0, low_open=True)
         for name in ('guard_enabled', 'explore_on_divergence', 'explore_on_health',
-                     'explore_until_theta', 'blind_peel_search'):
+                     'explore_until_theta'):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f'PlannerConfig.{name} must be a bool, got '
                                 f'{getattr(self, name)!r}')
@@ -396,8 +389,7 @@ class HeuristicPlanner:
             # theta is not measured yet: do not reorient on the prior; peel one
             # step as Algorithm 1 would, then triangulate the hinge again.
             self._phase = EXPLORE
-            alpha = self._blind_alpha(mean, particles, weights)
-            step = self._peel(mean, particles, weights, alpha)
+            step = self._peel(mean, particles, weights)
             if step.phase == EXPLORE:
                 self._phase = REORIENT
             return step
@@ -445,21 +437,10 @@ class HeuristicPlanner:
         return PlannedStep(Action(0.0, 0.0, 1, float(self.config.explore_dphi)),
                            (F1, F2, F3), True, EXPLORE, guarded)
 
-    def _blind_alpha(self, mean: np.ndarray, particles: Optional[np.ndarray],
-                     weights: Optional[np.ndarray]) -> Optional[float]:
-        """Return the least risky peel direction over the theta prior (None: Algorithm 1's)."""
-        cfg = self.config
-        if not (cfg.blind_peel_search and cfg.guard_enabled):
-            return None
-        alphas = [float(wrap_angle(mean[PHI] + off)) for off in BLIND_PEEL_OFFSETS]
-        risks = [self.peel_risk(mean, particles, weights, a, cfg.step_length) for a in alphas]
-        return alphas[int(np.argmin(risks))]
-
     def _peel(self, mean: np.ndarray, particles: Optional[np.ndarray],
-              weights: Optional[np.ndarray], alpha: Optional[float] = None) -> PlannedStep:
+              weights: Optional[np.ndarray]) -> PlannedStep:
         cfg = self.config
-        if alpha is None:
-            alpha = float(wrap_angle(mean[THETA] + cfg.peel_offset))
+        alpha = float(wrap_angle(mean[THETA] + cfg.peel_offset))
         d = cfg.step_length
         if not cfg.guard_enabled:
             return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL)

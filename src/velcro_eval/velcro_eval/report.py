@@ -47,8 +47,6 @@ ABLATION = (
     ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
      {}),
     ('no initial triangulation', {'explore_until_theta': False}, {}),
-    ('blind peels in the least risky direction (off: force limit on the graph)',
-     {'blind_peel_search': True}, {}),
     ('explorations of -20 deg', {'explore_dphi_deg': -20.0}, {}),
     ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
