@@ -167,8 +167,8 @@ class PlannerConfig:
                                '(Algorithm 1: 45 deg)', deg=True)
     explore_dphi: float = param(-math.pi / 6.0, 'delta phi of the exploratory action '
                                 '(Algorithm 1: -45 deg; -30 deg triangulates the hinge to '
-                                '~2 mm at 60 % of the cost; -20 deg costs less but the graph '
-                                "fits the executed angle to the tip path's arc less well)",
+                                '~2 mm at 60 % of the cost; -20 deg costs ~10 % less E but '
+                                'tracks theta worse and fails more often on seeds 5 and 9)',
                                 deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
                                       'exceeds this', deg=True)
