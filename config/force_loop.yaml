@@ -16,7 +16,7 @@ velcro_force_loop:
     path_acceleration: 1.0               # tangential tip acceleration limit [m/s^2]
     path_jerk: 20.0                      # tangential tip jerk limit [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]
-    retension_speed: 0.003               # tip speed of the pull-out that looks for tension when slack; its overshoot at contact must stay under the peel force [m/s]
+    retension_speed: 0.01                # tip speed of the pull-out that looks for tension when slack [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]
     pretension_travel: 0.1               # travel limit of a pretension (goal distance 0) [m]
     retension_travel: 0.02               # travel limit of the pull after a slack peel [m]

@@ -90,11 +90,8 @@ class ForceLoopConfig:
     path_jerk: float = param(20.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
-    retension_speed: float = param(0.003, 'tip speed of the pull-out that looks for tension '
-                                   'when slack (after a peel, or mid-rotation); contact is '
-                                   'felt a loop delay late, so at k = EA / r it overshoots '
-                                   'by speed x delay x k (10 ms at 3 mm/s: 1.2 N at '
-                                   'r = 10 cm, under the peel force) [m/s]',
+    retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
+                                   'when slack (after a peel, or mid-rotation) [m/s]',
                                    low=1e-4, high=0.2)
     pretension_hold: float = param(0.02, 'the pretension ends once the tension has stayed at '
                                    'the target this long (not on one noisy sample) [s]',
