@@ -324,6 +324,7 @@ class ForceLoop:
         self._max_tension = 0.0
         self._travel = 0.0
         self._start_tip = np.zeros(2)
+        self._peel_radius = 0.0
         self._done_reason: Optional[str] = None
         self._new_wrench = False
         self._tare_sum = np.zeros(6)
@@ -364,13 +365,16 @@ class ForceLoop:
         self._q_ik = q.copy()
         tip = self.arm.tip_plane(q)
         self._start_tip = tip
+        # k = EA / r of a stuck peel (no hinge given: the stiffest strap).
+        radius = float(np.linalg.norm(tip - np.asarray(goal.hinge)))
+        self._peel_radius = radius if 0.01 <= radius <= 2.0 else \
+            max(self.arm.geometry.initial_peeled, 0.01)
         try:
             if goal.type == PEELING:
                 traj = TipTrajectory.line(tip, goal.alpha, goal.distance, self.limits)
             elif goal.type == NON_PEELING:
                 # The radius error of turning about a wrong hinge grows at (hinge
                 # error) x (angular rate): bound the rate, not only the tip speed.
-                radius = float(np.linalg.norm(tip - np.asarray(goal.hinge)))
                 limits = PathLimits(min(self.config.path_velocity,
                                         self.config.rotation_rate * radius),
                                     self.config.path_acceleration, self.config.path_jerk)
@@ -685,13 +689,10 @@ class ForceLoop:
         cfg = self.config
         goal = self._goal
         limit = goal.max_force if goal.max_force > 0.0 else cfg.max_tension
-        radius = float(np.linalg.norm(self._start_tip - np.asarray(goal.hinge)))
-        if not 0.01 <= radius <= 2.0:          # no hinge given: the stiffest strap
-            radius = max(self.arm.geometry.initial_peeled, 0.01)
         _, speed, _ = self._traj.path_state(self._clock)
         feed = 1.0
         if cfg.force_limit_lag > 0.0 and speed > 1e-9:
-            allowed = max(limit - tension, 0.0) * radius / (cfg.strap_ea * cfg.force_limit_lag)
+            allowed = max(limit - tension, 0.0) * self._peel_radius / (cfg.strap_ea * cfg.force_limit_lag)
             feed = min(max(allowed / speed, 0.02), 1.0)
         self._clock += feed * cfg.dt
         return self._clock

@@ -164,14 +164,13 @@ class HingeTrackConfig:
 
 @dataclass(frozen=True)
 class TrackFit:
-    """theta (rad) at arc length ``s`` with its std, the newest curvature and its std (1/m)."""
+    """theta (rad) at arc length ``s`` with its std, and the newest curvature (1/m)."""
 
     theta: float
     sigma: float
     curvature: float
     s: float
     samples: int
-    curvature_std: float = 0.0
 
 
 def _sinc(x: np.ndarray) -> np.ndarray:
@@ -269,15 +268,12 @@ class HingeTrack:
         if cov is None or not np.all(np.isfinite(theta)):
             return None
         kappa = (theta[-1] - theta[-2]) / ds[-1] if ds[-1] > 0.0 else 0.0
-        var_k = float(cov[-1, -1] + cov[-2, -2] - 2.0 * cov[-1, -2])
-        kappa_std = math.sqrt(max(var_k, 0.0)) / ds[-1] if ds[-1] > 0.0 else math.inf
         s_now = s[-1] if s_now is None else float(s_now)
         ahead = max(s_now - s[-1], 0.0)
         th = theta[-1] + cfg.extrapolate * kappa * ahead
         var = float(cov[-1, -1]) + (cfg.curvature_change_std * ahead) ** 2 * 0.25
         return TrackFit(theta=float(wrap_angle(th)), sigma=math.sqrt(max(var, 0.0)),
-                        curvature=float(kappa), s=s_now, samples=n,
-                        curvature_std=float(kappa_std))
+                        curvature=float(kappa), s=s_now, samples=n)
 
     def _residuals(self, theta, ds, dH, seg_sd):
         cfg = self.config

@@ -862,7 +862,7 @@ class ParticleFilter:
             if tf is None:
                 return None
             fit = ThetaFit(theta=tf.theta, sigma=tf.sigma, model=TRACK, residual=0.0,
-                           kappa=tf.curvature, kappa_std=tf.curvature_std)
+                           kappa=tf.curvature)
         else:
             hinge = np.mean(self._X[:, [HX, HY]], axis=0)
             fit = self._theta_estimator.fit(hinge)

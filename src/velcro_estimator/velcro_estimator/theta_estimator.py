@@ -124,7 +124,6 @@ class ThetaFit:
     radius: circle radius (m) for an arc, else None.
     turn: +1 for travel counter-clockwise along the arc, -1 clockwise, 0 for a line.
     kappa: the signed curvature of a 'track' fit (1/m), else None.
-    kappa_std: its standard deviation (1/m; 0 when unknown).
     """
 
     theta: float
@@ -135,7 +134,6 @@ class ThetaFit:
     radius: Optional[float] = None
     turn: float = 0.0
     kappa: Optional[float] = None
-    kappa_std: float = 0.0
 
     @property
     def curvature(self) -> float:
