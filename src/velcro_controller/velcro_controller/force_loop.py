@@ -692,7 +692,8 @@ class ForceLoop:
         _, speed, _ = self._traj.path_state(self._clock)
         feed = 1.0
         if cfg.force_limit_lag > 0.0 and speed > 1e-9:
-            allowed = max(limit - tension, 0.0) * self._peel_radius / (cfg.strap_ea * cfg.force_limit_lag)
+            stiffness = cfg.strap_ea / self._peel_radius
+            allowed = max(limit - tension, 0.0) / (stiffness * cfg.force_limit_lag)
             feed = min(max(allowed / speed, 0.02), 1.0)
         self._clock += feed * cfg.dt
         return self._clock
