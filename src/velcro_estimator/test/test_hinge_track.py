@@ -48,6 +48,22 @@ def test_triangulation_std_matches_monte_carlo():
     assert math.sqrt(np.mean(np.square(hs))) == pytest.approx(expected.hinge_std, rel=0.1)
 
 
+def test_triangulation_std_adds_the_angle_error():
+    # A 1 deg error of the executed angle at r = 0.2 m, 30 deg: H moves 6.7 mm along
+    # the bisector (r sigma / (2 sin 15 deg)); Monte Carlo within 10 % (4000 samples).
+    rng = np.random.default_rng(8)
+    hinge, r, phi, dphi, sigma = np.array([0.0, 0.0]), 0.2, 0.4, -math.pi / 6, math.radians(1)
+    t0, t1 = _tips(hinge, r, phi, dphi)
+    expected = triangulate_rotation(t0, t1, dphi, 0.0, sigma)
+    assert expected.hinge_std == pytest.approx(0.2 * sigma / (2 * math.sin(math.pi / 12)))
+    tris = [triangulate_rotation(t0, t1, dphi + sigma * rng.standard_normal(), 0.0)
+            for _ in range(4000)]
+    assert np.std([t.r for t in tris]) == pytest.approx(expected.r_std, rel=0.1)
+    errors = [np.linalg.norm(t.hinge - hinge) for t in tris]
+    assert math.sqrt(np.mean(np.square(errors))) == pytest.approx(expected.hinge_std, rel=0.1)
+    assert math.isinf(triangulate_rotation(t0, t1, dphi, 0.001, math.inf).hinge_std)
+
+
 def test_triangulation_degenerate_and_bad_input():
     t = np.array([0.1, 0.2])
     assert triangulate_rotation(t, t, 0.3, 0.001) is None
@@ -183,12 +199,43 @@ def test_path_fit_measures_the_angle_turned_about_the_true_hinge(error, dphi):
     # 0.1 mm scatter (seeded) on 200 samples: the angle is found within 0.3 deg
     # (the centre of a 12 deg arc of 0.2 m is known to about a millimetre).
     path += 1e-4 * np.random.default_rng(3).standard_normal(path.shape)
-    fitted = hinge_track_rotation(path, t0, t1, dphi)
-    assert fitted is not None
+    fitted, std = hinge_track_rotation(path, t0, t1, dphi)
     assert abs(math.degrees(fitted - turned)) < 0.3
+    assert 0.0 < std < math.radians(0.3)
     if error != (0.0, 0.0) and abs(dphi) > 0.5:
         # An exploration about a centre 1 cm off: the commanded angle is further off.
         assert abs(fitted - turned) < abs(dphi - turned)
+
+
+def _arc_path(rng, hinge, r, phi0, turned, n, std, corr):
+    """Tips on the arc with AR(1) radial errors (std, lag-1 correlation corr)."""
+    angles = phi0 + turned * np.linspace(0.0, 1.0, n)
+    error = np.empty(n)
+    error[0] = std * rng.standard_normal()
+    for i in range(1, n):
+        error[i] = corr * error[i - 1] + std * math.sqrt(1 - corr * corr) * rng.standard_normal()
+    radius = r + error
+    return hinge + radius[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+
+
+@pytest.mark.parametrize('corr, high', [(0.0, 1.2), (0.9, 1.5), (0.97, 2.2)])
+def test_path_fit_std_matches_monte_carlo(corr, high):
+    # White scatter, and errors correlated over 10 and 30 of 200 samples (a tautness
+    # loop's slow error), 0.2 mm rms: the stated std follows the spread of the fitted
+    # angle, rms z-score in [0.7, high] over 400 seeded paths. The fit absorbs the
+    # slowest part of the error, so its residuals understate long correlations: up
+    # to 2x at 30 samples (the stated limit of the AR(1) correction).
+    rng = np.random.default_rng(11)
+    hinge, r, phi0, turned = np.array([0.05, -0.02]), 0.2, math.radians(100.0), -0.5
+    t0 = hinge + r * np.array([math.cos(phi0), math.sin(phi0)])
+    t1 = hinge + r * np.array([math.cos(phi0 + turned), math.sin(phi0 + turned)])
+    z = []
+    for _ in range(400):
+        fit = hinge_track_rotation(_arc_path(rng, hinge, r, phi0, turned, 200, 2e-4, corr),
+                                   t0, t1, turned)
+        assert fit is not None
+        z.append((fit[0] - turned) / fit[1])
+    assert 0.7 < math.sqrt(np.mean(np.square(z))) < high
 
 
 def hinge_track_rotation(path, t0, t1, dphi):

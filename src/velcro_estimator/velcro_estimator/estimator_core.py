@@ -34,7 +34,7 @@ import numpy as np
 from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
 from velcro_estimator.filter_step import (
     check_updates, filter_step, initialize, StepObservation)
-from velcro_estimator.hinge_track import rotation_from_path
+from velcro_estimator.hinge_track import executed_rotation
 from velcro_estimator.params import check_ranges, param
 from velcro_estimator.particle_filter import Estimate, ParticleFilter
 from velcro_estimator.strap_model import Action
@@ -223,15 +223,15 @@ class EstimatorCore:
         across = forces @ np.array([-math.sin(beta), math.cos(beta)])
         beta_std = float(np.std(across) / math.sqrt(len(forces)) / max(tension, 1e-9))
         taut = tension >= cfg.tension_threshold
-        executed = None
+        executed = executed_std = None
         action = request.action
         before = self.pf.last_tip if self.pf.initialized else None
         if (cfg.rotation_path_fit and request.mode == UPDATE and not action.is_peeling
                 and taut and before is not None):
-            executed = rotation_from_path(np.reshape(request.path, (-1, 2)), before, tip,
-                                          action.dphi, cfg.path_sigma)
+            executed, executed_std = executed_rotation(
+                np.reshape(request.path, (-1, 2)), before, tip, action.dphi, cfg.path_sigma)
         obs = StepObservation(tip=tip, beta=beta, taut=taut, executed_dphi=executed,
-                              beta_std=min(beta_std, math.pi))
+                              beta_std=min(beta_std, math.pi), executed_dphi_std=executed_std)
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)
         else:

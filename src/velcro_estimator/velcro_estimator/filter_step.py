@@ -38,6 +38,8 @@ class StepObservation:
     hinge, measured from its tip path
     (:func:`velcro_estimator.hinge_track.rotation_from_path`); None: the
     commanded angle (the ideal execution about the true hinge).
+    ``executed_dphi_std`` [rad]: that angle's standard error (inf: unknown, e.g.
+    a path that was no circle); None: the filter's ``rotation_sigma_dphi``.
     ``beta_std`` [rad]: the standard error of this beta beyond sigma_1 (the
     dwell's white noise over its tension); 0: none.
     """
@@ -47,6 +49,7 @@ class StepObservation:
     taut: bool = True
     executed_dphi: Optional[float] = None
     beta_std: float = 0.0
+    executed_dphi_std: Optional[float] = None
 
 
 def check_updates(updates: Sequence[str]) -> tuple:
@@ -80,7 +83,7 @@ def filter_step(pf: ParticleFilter, action: Action, updates: Sequence[str],
         elif update == F2 and obs.taut:
             pf.update_tip(tip)
             if (pf.config.rotation_update and not action.is_peeling and before is not None):
-                pf.update_rotation(before, tip, action.dphi)
+                pf.update_rotation(before, tip, action.dphi, obs.executed_dphi_std)
         elif update == F3 and run_theta_estimator:
             pf.run_theta_estimator()
     pf.remember_tip(tip if obs.taut else None)

@@ -57,9 +57,9 @@ def signed_angle(a, b) -> float:
 
 
 def rotation_from_path(path, tip_before, tip_after, dphi: float, sigma: float,
-                       min_span: float = math.radians(5.0)) -> Optional[float]:
+                       min_span: float = math.radians(5.0)) -> Optional[Tuple[float, float]]:
     """
-    Return the angle a rotation turned about the true hinge, from its tip path.
+    Return the angle a rotation turned about the true hinge and its std [rad], from its path.
 
     An arm turns the tip about the hinge it was given (an estimate), and the
     tautness loop keeps the strap taut, so the tip runs on the circle of radius
@@ -67,32 +67,56 @@ def rotation_from_path(path, tip_before, tip_after, dphi: float, sigma: float,
     sweeps there is not the commanded ``dphi``.  A circle fit
     (:func:`velcro_estimator.theta_estimator.fit_circle`) to the taut tips
     ``path`` (K, 2) sampled during the rotation finds the centre; the angle
-    between ``tip_before`` and ``tip_after`` seen from it is returned.  None when the fit
-    fails, its rms residual exceeds 4 ``sigma`` (the radial scatter of a taut
-    tip [m]: a slack or peeling path is no circle about the hinge), the swept
-    angle is under ``min_span`` (a short arc fixes no centre), or it differs
-    from ``dphi`` in sign or by more than half of it.
+    between ``tip_before`` and ``tip_after`` seen from it is returned, with its
+    standard error from the centre's covariance (the fit's residual variance,
+    scaled by K / K_eff for residuals that are correlated along the path:
+    K_eff = K (1 - a) / (1 + a) with a their lag-1 autocorrelation).  None when
+    the fit fails, its rms residual exceeds 4 ``sigma`` (the radial scatter of a
+    taut tip [m]: a slack or peeling path is no circle about the hinge), the
+    swept angle is under ``min_span`` (a short arc fixes no centre), or it
+    differs from ``dphi`` in sign or by more than half of it.
     """
     from velcro_estimator.theta_estimator import fit_circle
     t0 = np.asarray(tip_before, dtype=float).reshape(2)
     t1 = np.asarray(tip_after, dtype=float).reshape(2)
     points = np.asarray(path, dtype=float).reshape(-1, 2)
-    if abs(dphi) < min_span or len(points) < 5 or not np.all(np.isfinite(points)):
+    k = len(points)
+    if abs(dphi) < min_span or k < 5 or not np.all(np.isfinite(points)):
         return None
-    fit = fit_circle(points, np.ones(len(points)))
+    fit = fit_circle(points, np.ones(k))
     if fit is None:
         return None
-    centre, _, rms, _ = fit
+    centre, radius, rms, cov = fit
     if rms > 4.0 * sigma:
         return None
     swept = signed_angle(t0 - centre, t1 - centre)
     if abs(swept) < min_span or swept * dphi <= 0.0 or abs(swept - dphi) > 0.5 * abs(dphi):
         return None
-    return swept
+    res = np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) - radius
+    lag1 = float(res[1:] @ res[:-1]) / max(float(res @ res), 1e-300)
+    a = min(max(lag1, 0.0), 0.99)
+    k_eff = max(k * (1.0 - a) / (1.0 + a), 1.0)
+    var_res = rms * rms * k / (k - 3)
+    v0, v1 = t0 - centre, t1 - centre
+    # d(angle of t - c)/dc = (t_y - c_y, -(t_x - c_x)) / |t - c|^2.
+    grad = np.array([v1[1], -v1[0]]) / (v1 @ v1) - np.array([v0[1], -v0[0]]) / (v0 @ v0)
+    std = math.sqrt(max(float(grad @ cov[:2, :2] @ grad), 0.0) * var_res * k / k_eff)
+    return swept, std
 
 
-def triangulate_rotation(tip_before, tip_after, dphi: float,
-                         sigma_tip: float) -> Optional[Triangulation]:
+def executed_rotation(path, tip_before, tip_after, dphi: float,
+                      sigma: float) -> Tuple[Optional[float], float]:
+    """
+    Return :func:`rotation_from_path`'s angle and std, or (None, inf) without a fit.
+
+    The commanded angle was turned about the estimated hinge, so a path that
+    fixes no circle leaves the angle about the true hinge unknown.
+    """
+    return rotation_from_path(path, tip_before, tip_after, dphi, sigma) or (None, math.inf)
+
+
+def triangulate_rotation(tip_before, tip_after, dphi: float, sigma_tip: float,
+                         sigma_dphi: float = 0.0) -> Optional[Triangulation]:
     """
     Return the hinge and r of a rotation by ``dphi`` from t0 to t1 (None if degenerate).
 
@@ -102,13 +126,18 @@ def triangulate_rotation(tip_before, tip_after, dphi: float,
     The standard deviations follow from tip noise ``sigma_tip`` per axis:
     the chord's length has std sqrt(2) sigma_tip, so r_std = sqrt(2) sigma_tip
     / (2 sin(|dphi| / 2)); ``hinge_std`` is the rms distance of H from the
-    truth (midpoint noise, r along the bisector, the bisector's turn).
+    truth (midpoint noise, r along the bisector, the bisector's turn).  An error
+    ``sigma_dphi`` [rad] of the executed angle moves H along the bisector by
+    r sigma_dphi / (2 sin(|dphi| / 2)) and r by r sigma_dphi / (2 tan(|dphi| / 2));
+    both add (inf: the angle is unknown, and so is H).
     """
     t0 = np.asarray(tip_before, dtype=float).reshape(2)
     t1 = np.asarray(tip_after, dtype=float).reshape(2)
     dphi = float(dphi)
     if not (np.all(np.isfinite(t0)) and np.all(np.isfinite(t1)) and math.isfinite(dphi)):
         raise ValueError('triangulate_rotation: tips and dphi must be finite')
+    if not sigma_dphi >= 0.0:
+        raise ValueError(f'triangulate_rotation: sigma_dphi must be >= 0, got {sigma_dphi!r}')
     half = 0.5 * abs(wrap_angle(dphi))
     chord = t1 - t0
     c = float(np.hypot(chord[0], chord[1]))
@@ -122,7 +151,9 @@ def triangulate_rotation(tip_before, tip_after, dphi: float,
     # The midpoint (sigma / sqrt 2 per axis), r along the bisector (r_std cos),
     # and the bisector's direction (turned by the chord's normal error).
     turn = sigma_tip * math.cos(half) / (math.sqrt(2.0) * math.sin(half))
-    hinge_std = math.sqrt(sigma_tip ** 2 + (r_std * math.cos(half)) ** 2 + turn ** 2)
+    hinge_std = math.sqrt(sigma_tip ** 2 + (r_std * math.cos(half)) ** 2 + turn ** 2
+                          + (r * sigma_dphi / (2.0 * math.sin(half))) ** 2)
+    r_std = math.hypot(r_std, r * sigma_dphi / (2.0 * math.tan(half)))
     return Triangulation(hinge=hinge, r=r, hinge_std=hinge_std, r_std=r_std)
 
 

@@ -767,7 +767,8 @@ class ParticleFilter:
         X[:, THETA] = wrap_angle(theta + s * self.rng.standard_normal(n))
         return self._info('theta', max_ll, lse)
 
-    def update_rotation(self, tip_before, tip_after, dphi) -> Optional[UpdateInfo]:
+    def update_rotation(self, tip_before, tip_after, dphi,
+                        dphi_std: Optional[float] = None) -> Optional[UpdateInfo]:
         """
         Weight by the geometry of a rotation about the hinge (beyond the paper).
 
@@ -778,9 +779,13 @@ class ParticleFilter:
         sin(|dphi| / 2), the hinge lies on the chord's perpendicular
         bisector). Residuals: |t0 - H| - r and |t1 - H| - r (std
         ``rotation_sigma_tip``) and r times the angle error (std
-        sqrt(2 sigma_tip^2 + (r rotation_sigma_dphi)^2)). Resamples h and r
-        (whole particles with the joint decomposition). Returns None for a
-        zero rotation (no information).
+        sqrt(2 sigma_tip^2 + (r sigma_dphi)^2)), and the triangulated hinge
+        enters the hinge track with the same angle error: sigma_dphi is
+        ``dphi_std``, the executed angle's measured error (inf: unknown). None:
+        an ideal execution turned the commanded angle, exact for the
+        triangulation and ``rotation_sigma_dphi`` in the likelihood. Resamples
+        h and r (whole particles with the joint decomposition). Returns None
+        for a zero rotation (no information).
         """
         t0 = _finite_tip(tip_before)
         t1 = _finite_tip(tip_after)
@@ -789,6 +794,11 @@ class ParticleFilter:
         if dphi == 0.0:
             return None
         cfg = self.config
+        sigma_dphi = cfg.rotation_sigma_dphi if dphi_std is None else float(dphi_std)
+        if not sigma_dphi >= 0.0:
+            raise InvalidObservation(f'dphi_std must be >= 0 (inf: unknown), got {dphi_std!r}')
+        tri = triangulate_rotation(t0, t1, dphi, cfg.rotation_sigma_tip,
+                                   0.0 if dphi_std is None else sigma_dphi)
         X = self._X
         r = X[:, R]
         ax, ay = t0[0] - X[:, HX], t0[1] - X[:, HY]
@@ -797,10 +807,10 @@ class ParticleFilter:
         e1 = np.hypot(bx, by) - r
         ang = wrap_angle(np.arctan2(ax * by - ay * bx, ax * bx + ay * by) - dphi)
         var_t = cfg.rotation_sigma_tip ** 2
-        var_a = 2.0 * var_t + (cfg.rotation_sigma_dphi * r) ** 2
-        ea = r * ang
-        log_lik = -0.5 * ((e0 * e0 + e1 * e1) / var_t + ea * ea / var_a)
-        tri = triangulate_rotation(t0, t1, dphi, cfg.rotation_sigma_tip)
+        log_lik = -0.5 * (e0 * e0 + e1 * e1) / var_t
+        if math.isfinite(sigma_dphi):
+            ea = r * ang
+            log_lik -= 0.5 * ea * ea / (2.0 * var_t + (sigma_dphi * r) ** 2)
         if tri is not None and tri.hinge_std <= cfg.track_max_std:
             self._track.add(tri.r, tri.hinge, tri.hinge_std,
                             same_hinge=not self._peeled_since_track)
@@ -822,7 +832,6 @@ class ParticleFilter:
         X = self._X
         n = X.shape[0]
         rng = self.rng
-        half = 0.5 * abs(wrap_angle(dphi))
         chord = t1 - t0
         c = float(np.hypot(chord[0], chord[1]))
         normal = np.array([-chord[1], chord[0]]) / c
@@ -836,7 +845,6 @@ class ParticleFilter:
         X[:, HY] = mid[1] + sign * depth * normal[1] + off * along[1]
         X[:, R] = r
         X[:, PHI] = np.arctan2(t1[1] - X[:, HY], t1[0] - X[:, HX])
-        del half
 
     def _resample_columns(self, idx: np.ndarray, columns) -> None:
         """Copy the resampled rows of ``columns`` (of every column when 'joint')."""

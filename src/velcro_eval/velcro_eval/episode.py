@@ -38,7 +38,7 @@ from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
 from velcro_estimator.estimator_core import EstimatorNodeConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
-from velcro_estimator.hinge_track import rotation_from_path, signed_angle
+from velcro_estimator.hinge_track import executed_rotation, signed_angle
 from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA, wrap_angle
 
 METHODS = ('full_obs', 'pf_heuristic')
@@ -302,13 +302,14 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
         obs = sim.observe()
         tip = np.asarray(obs.tip, dtype=float)
         taut = bool(getattr(obs, 'taut', True))
-        executed = None
+        executed = executed_std = None
         if about_estimate and config.path_fit and not plan.action.is_peeling and taut \
                 and pf.last_tip is not None:
-            executed = rotation_from_path(belief['path'], pf.last_tip, tip, plan.action.dphi,
-                                          PATH_SIGMA)
+            executed, executed_std = executed_rotation(
+                belief['path'], pf.last_tip, tip, plan.action.dphi, PATH_SIGMA)
         filter_step(pf, plan.action, plan.updates, plan.run_theta_estimator,
-                    StepObservation(tip, float(obs.beta), taut, executed))
+                    StepObservation(tip, float(obs.beta), taut, executed,
+                                    executed_dphi_std=executed_std))
         _apply_oracle(pf, config.oracle, plan, outcome.truth)
         belief['last'] = Belief(pf.estimate(), pf.particles)
         return belief['last']
