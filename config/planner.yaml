@@ -4,7 +4,7 @@ velcro_planner:
   ros__parameters:
     step_length: 0.01                # d of the peeling action (Algorithm 1: 1 cm)
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1)
-    explore_dphi_deg: -30.0          # delta phi of the exploratory action (Algorithm 1: -45)
+    explore_dphi_deg: 30.0           # delta phi of the exploratory action (Algorithm 1: -45; + turns toward steep peel angles)
     reorient_tolerance_deg: 0.5      # reorient when |phi - theta - 90 deg| exceeds this
     full_obs_tolerance: 1.0e-9       # the same for the Full-Obs baseline (rad)
     forbidden_margin_deg: 5.0        # forbidden zone: phi - theta < 5 deg or > 175 deg

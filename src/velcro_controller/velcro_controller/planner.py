@@ -132,7 +132,8 @@ class PlannerConfig:
 
         step_length: d of the peeling action, metres (Algorithm 1: 1 cm).
         peel_offset: alpha - theta of the peeling action (Algorithm 1: pi/4).
-        explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4).
+        explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4;
+            the sign chooses the side of the strap the exploration turns to).
         reorient_tolerance: |phi - theta - pi/2| above which the heuristic
             reorients (Algorithm 1's "phi - theta != pi/2" with estimates).
         full_obs_tolerance: the same threshold for the Full-Obs baseline.
@@ -165,11 +166,11 @@ class PlannerConfig:
                                high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg)', deg=True)
-    explore_dphi: float = param(-math.pi / 6.0, 'delta phi of the exploratory action '
-                                '(Algorithm 1: -45 deg; -30 deg triangulates the hinge to '
-                                '~2 mm at 60 % of the cost; -20 deg costs ~10 % less E but '
-                                'tracks theta worse and fails more often on seeds 5 and 9)',
-                                deg=True)
+    explore_dphi: float = param(math.pi / 6.0, 'delta phi of the exploratory action '
+                                '(Algorithm 1: -45 deg; 30 deg triangulates the hinge to '
+                                '~2 mm at 60 % of the cost, and turns toward steep peel '
+                                'angles, where a real strap holds more: a turn toward small '
+                                'ones peels it by accident near G w / 2)', deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
                                       'exceeds this', deg=True)
     full_obs_tolerance: float = param(1e-9, 'reorient threshold of the Full-Obs baseline [rad]',

@@ -72,6 +72,23 @@ def test_update_runs_the_requested_step_and_slack_skips_f1(arm):
     assert done.seq == 2 and not done.observation.taut
 
 
+def test_a_peel_reports_the_tension_its_path_reached(arm):
+    # Between the steps, a peel's path rises to a 12 N plateau; the dwell relaxes to 3 N.
+    # The observation carries the path's 90th percentile (the plateau, noise 0.2 N).
+    core = make_core(arm)
+    core.request(0.0, 1, INITIALIZE, None)
+    core.poll(feed(core, arm, 0.0))
+    t = feed(core, arm, 0.5, tension=1.0, samples=20, seed=1)
+    t = feed(core, arm, t, tension=12.0, samples=200, seed=2)
+    core.request(t, 2, UPDATE, Action(0.5, 0.01, 0, 0.0), ('F1',))
+    done = core.poll(feed(core, arm, t))
+    assert done.observation.peel_tension == pytest.approx(12.0, abs=0.5)
+    # A rotation carries none.
+    t = feed(core, arm, t + 1.0, tension=12.0, samples=200, seed=3)
+    core.request(t, 3, UPDATE, Action(0.0, 0.0, 1, 0.0), ('F1',))
+    assert core.poll(feed(core, arm, t)).observation.peel_tension is None
+
+
 def test_invalid_samples_are_dropped_and_counted(arm):
     core = make_core(arm)
     assert not core.on_wrench(0.0, 'tool0', (math.nan, 0.0, 0.0))

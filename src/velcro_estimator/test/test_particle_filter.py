@@ -1,6 +1,7 @@
 # Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
 """Particle filter with state-space decomposition (F1 / F2 / F3)."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -73,6 +74,7 @@ def test_paper_exact_switches_every_addition_off():
     assert paper.decomposition == 'paper' and not paper.rotation_update
     assert paper.theta_source == 'fit'
     assert paper.theta_fit.decay_length is None and paper.theta_fit.noise_scale == 0.0
+    assert not replace(FilterConfig(), peel_force_bound=True).paper_exact().peel_force_bound
     # The paper's own parameters are kept.
     assert paper.sigma_beta == FilterConfig().sigma_beta
     assert paper.num_particles == FilterConfig().num_particles
@@ -225,6 +227,40 @@ def test_f3_changes_only_theta_and_roughens():
     # Concentrated around the observation, and roughened (no exact duplicates).
     assert abs(wrap_angle(pf.estimate().theta - TILT)) < math.radians(1.0)
     assert len(np.unique(after[:, THETA])) > 0.9 * pf.num_particles
+
+
+def _steep_start(psi_deg, seed=4, **cfg):
+    """Return a filter fresh from its prior (theta = phi - 90 deg +- 70 deg) and the truth."""
+    pf = _filter(seed, num_particles=2000, **cfg)
+    X = _truth()
+    X[THETA] = X[PHI] - math.radians(psi_deg)
+    pf.initialize(tip_position(X), expected_beta(X))
+    return pf, X
+
+
+def test_peel_force_bound_finds_a_steep_peel_angle():
+    # Kendall at the nominal strength: psi = 145 deg holds 4 / (1 + cos 145 deg) = 22 N.
+    # The prior spreads psi over 20-160 deg; the bound keeps psi >= ~135 deg (std 0.4).
+    pf, X = _steep_start(145.0)
+    tension = 4.0 / (1.0 + math.cos(math.radians(145.0)))
+    info = pf.update_peel_force(tension)
+    assert info is not None and info.kind == 'peel_force'
+    psi = np.degrees(wrap_angle(pf.particles[:, PHI] - pf.particles[:, THETA]))
+    assert np.mean(psi < 125.0) < 0.05
+    assert abs(math.degrees(wrap_angle(pf.estimate().theta - X[THETA]))) < 10.0
+
+
+def test_peel_force_bound_is_silent_where_it_would_bias():
+    # Off (the paper), or a tension the nominal strap holds at psi <= 90 deg
+    # (below 4 N exp(2 x 0.4) = 8.9 N): no update, no particle changes.
+    for cfg, tension in (({'peel_force_bound': False}, 22.0), ({}, 8.5)):
+        pf, _ = _steep_start(145.0, **cfg)
+        before = pf.particles.copy()
+        assert pf.update_peel_force(tension) is None
+        np.testing.assert_array_equal(pf.particles, before)
+    pf, _ = _steep_start(145.0)
+    with pytest.raises(InvalidObservation):
+        pf.update_peel_force(math.nan)
 
 
 def test_rotation_predict_changes_only_phi():

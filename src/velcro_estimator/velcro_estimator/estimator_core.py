@@ -42,6 +42,8 @@ from velcro_estimator.strap_model import Action
 INITIALIZE, UPDATE = 0, 1
 PATH_RATE = 200.0        # [Hz] tip samples kept for a rotation's path fit
 PATH_SECONDS = 30.0      # [s] the longest primitive whose path is kept whole
+PEEL_TENSION_PERCENTILE = 90.0   # a peel's tension: robust to its rise and relaxation
+PEEL_TENSION_MIN_SAMPLES = 5
 
 
 @dataclass(frozen=True)
@@ -90,7 +92,7 @@ class Request:
     start: float
     forces: list = field(default_factory=list)
     tips: list = field(default_factory=list)
-    path: list = field(default_factory=list)     # taut tips (2,) of the primitive before it
+    path: list = field(default_factory=list)     # taut (tip x, tip y, tension) before it
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,7 +155,8 @@ class EstimatorCore:
         if self.q is None:
             return True
         in_dwell = request is not None and now >= request.start
-        on_path = not in_dwell and self.config.rotation_path_fit and \
+        on_path = not in_dwell and (self.config.rotation_path_fit
+                                    or self.pf.config.peel_force_bound) and \
             now - self._path_time >= 1.0 / PATH_RATE
         if not (in_dwell or on_path):
             return True
@@ -168,11 +171,14 @@ class EstimatorCore:
             request.forces.append(plane_force)
             request.tips.append(tip)
             self._newest = max(self._newest, now)
-        elif float(np.hypot(*plane_force)) >= self.config.tension_threshold:
-            # (A sample stamped before a pending step's start arrived late: it is still
-            # the primitive's.)
-            (self._path if request is None else request.path).append(tip)
-            self._path_time = now
+        else:
+            tension = float(np.hypot(*plane_force))
+            if tension >= self.config.tension_threshold:
+                # (A sample stamped before a pending step's start arrived late: it is still
+                # the primitive's.)
+                (self._path if request is None else request.path).append(
+                    np.array([tip[0], tip[1], tension]))
+                self._path_time = now
         return True
 
     # -- requests --------------------------------------------------------------------------
@@ -223,15 +229,20 @@ class EstimatorCore:
         across = forces @ np.array([-math.sin(beta), math.cos(beta)])
         beta_std = float(np.std(across) / math.sqrt(len(forces)) / max(tension, 1e-9))
         taut = tension >= cfg.tension_threshold
-        executed = executed_std = None
+        executed = executed_std = peel_tension = None
         action = request.action
         before = self.pf.last_tip if self.pf.initialized else None
+        path = np.reshape(request.path, (-1, 3))
         if (cfg.rotation_path_fit and request.mode == UPDATE and not action.is_peeling
                 and taut and before is not None):
-            executed, executed_std = executed_rotation(
-                np.reshape(request.path, (-1, 2)), before, tip, action.dphi, cfg.path_sigma)
+            executed, executed_std = executed_rotation(path[:, :2], before, tip, action.dphi,
+                                                       cfg.path_sigma)
+        if (request.mode == UPDATE and action.is_peeling
+                and len(path) >= PEEL_TENSION_MIN_SAMPLES):
+            peel_tension = float(np.percentile(path[:, 2], PEEL_TENSION_PERCENTILE))
         obs = StepObservation(tip=tip, beta=beta, taut=taut, executed_dphi=executed,
-                              beta_std=min(beta_std, math.pi), executed_dphi_std=executed_std)
+                              beta_std=min(beta_std, math.pi), executed_dphi_std=executed_std,
+                              peel_tension=peel_tension)
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)
         else:

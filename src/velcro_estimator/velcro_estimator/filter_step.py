@@ -40,6 +40,8 @@ class StepObservation:
     commanded angle (the ideal execution about the true hinge).
     ``executed_dphi_std`` [rad]: that angle's standard error (inf: unknown, e.g.
     a path that was no circle); None: the filter's ``rotation_sigma_dphi``.
+    ``peel_tension`` [N]: the tension a peel reached (its path's 90th
+    percentile), for F1's peel-force bound; None: not measured.
     ``beta_std`` [rad]: the standard error of this beta beyond sigma_1 (the
     dwell's white noise over its tension); 0: none.
     """
@@ -50,6 +52,7 @@ class StepObservation:
     executed_dphi: Optional[float] = None
     beta_std: float = 0.0
     executed_dphi_std: Optional[float] = None
+    peel_tension: Optional[float] = None
 
 
 def check_updates(updates: Sequence[str]) -> tuple:
@@ -80,6 +83,8 @@ def filter_step(pf: ParticleFilter, action: Action, updates: Sequence[str],
     for update in updates:
         if update == F1 and obs.taut:
             z = pf.update_beta(float(obs.beta), float(obs.beta_std)).health_index
+            if action.is_peeling and obs.peel_tension is not None:
+                pf.update_peel_force(float(obs.peel_tension))
         elif update == F2 and obs.taut:
             pf.update_tip(tip)
             if (pf.config.rotation_update and not action.is_peeling and before is not None):

@@ -44,6 +44,7 @@ import math
 from typing import Mapping, Optional
 
 import numpy as np
+from scipy.special import log_ndtr
 
 from velcro_estimator import params
 from velcro_estimator.hinge_track import HingeTrack, HingeTrackConfig, triangulate_rotation
@@ -96,6 +97,9 @@ class FilterConfig:
     * ``theta_curvature_feedforward``: a peel turns theta by the curvature
       of the last theta fit times dr.
     * divergence handling (``divergence_log_likelihood``, ``reinit_*``).
+    * ``peel_force_bound``: the tension a peel reached bounds its peel angle
+      (:meth:`ParticleFilter.update_peel_force`); the paper measures the force
+      direction only.
 
     Every field's one-line reason is its parameter description (``param``).
     """
@@ -164,6 +168,12 @@ class FilterConfig:
                                  'not added to the track', low=0.0)
     track: HingeTrackConfig = param(default_factory=HingeTrackConfig,
                                     doc='the bounded-curvature smoother of the hinge track')
+    peel_force_bound: bool = param(True, "F1 also weights by a peel's tension: the strap "
+                                   'holds no more than its peel force (beyond the paper)')
+    peel_force_nominal: float = param(4.0, 'G w of the strap: its peel force at phi - theta = '
+                                      '90 deg (measure it once) [N]', low=0.0)
+    peel_force_log_std: float = param(0.4, "std of log(the strap's strength / nominal): "
+                                      'strap to strap, along it, and the peel law', low=0.0)
 
     def __post_init__(self):
         """Validate every field; raise ValueError naming the field and its range."""
@@ -185,7 +195,8 @@ class FilterConfig:
         integer('num_particles', 2)
         for name in ('sigma_beta', 'sigma_tip', 'sigma_theta', 'prior_r_mean', 'max_peel_per_d',
                      'prior_r_min', 'reinit_h_std', 'reinit_r_std', 'reinit_theta_std',
-                     'theta_fit_max_sigma', 'rotation_sigma_tip', 'track_max_std'):
+                     'theta_fit_max_sigma', 'rotation_sigma_tip', 'track_max_std',
+                     'peel_force_nominal', 'peel_force_log_std'):
             if not real(name) > 0.0:
                 fail(name, '> 0')
         for name in ('process_h_per_m', 'process_r_per_m', 'process_phi_per_m',
@@ -195,7 +206,7 @@ class FilterConfig:
                 fail(name, '>= 0')
         if not 0.0 <= real('prior_psi_halfwidth') <= math.pi / 2:
             fail('prior_psi_halfwidth', 'in [0, pi/2] rad')
-        for name in ('rotation_update', 'theta_curvature_feedforward'):
+        for name in ('rotation_update', 'theta_curvature_feedforward', 'peel_force_bound'):
             if not isinstance(getattr(self, name), bool):
                 fail(name, 'a bool')
         integer('roughening_dim', 1)
@@ -225,7 +236,7 @@ class FilterConfig:
     def paper_exact(self) -> 'FilterConfig':
         """Return this config with every addition beyond the paper switched off."""
         return replace(self, decomposition='paper', rotation_update=False, theta_source='fit',
-                       theta_curvature_feedforward=False,
+                       theta_curvature_feedforward=False, peel_force_bound=False,
                        theta_fit=replace(self.theta_fit, decay_length=0.0, noise_scale=0.0),
                        theta_fit_max_sigma=math.pi)
 
@@ -826,6 +837,39 @@ class ParticleFilter:
         idx = resample(w, self.rng, cfg.resampling)
         self._resample_columns(idx, (HX, HY, R))
         return self._info('rotation', max_ll, lse)
+
+    def update_peel_force(self, tension: float) -> Optional[UpdateInfo]:
+        """
+        Weight by the tension a peel reached: no more than the peel force (beyond the paper).
+
+        A strap holds up to its peel force and then peels, so a peel that
+        reached tension T bounds the peel force F(psi) = S G w / (1 + cos psi)
+        (Kendall's thin-film law, psi = phi - theta after the peel) from below:
+        the likelihood is P(S >= T (1 + cos psi) / (G w)) for a log-normal
+        strength S (``peel_force_log_std``).  The bound only speaks where the
+        nominal strap cannot hold T at psi <= 90 deg (T > G w exp(2 std)): a
+        strap's unknown strength is shared by all its peels, so weaker
+        tensions, repeated peel after peel, would bias theta rather than inform
+        it.  There psi is steep, and the law's slope pins it to a few degrees.
+        Resamples theta (whole particles with the joint decomposition);
+        None when off, uninformative or vanished.
+        """
+        tension = _finite_scalar(tension, 'tension')
+        self._require()
+        cfg = self.config
+        if not cfg.peel_force_bound or tension <= cfg.peel_force_nominal * math.exp(
+                2.0 * cfg.peel_force_log_std):
+            return None
+        X = self._X
+        denominator = np.maximum(1.0 + np.cos(X[:, PHI] - X[:, THETA]), 1e-9)
+        z = (math.log(cfg.peel_force_nominal / tension) - np.log(denominator)) \
+            / cfg.peel_force_log_std
+        w, lse, max_ll = self._normalize(log_ndtr(z))
+        if w is None:
+            return None
+        idx = resample(w, self.rng, cfg.resampling)
+        self._resample_columns(idx, (THETA,))
+        return self._info('peel_force', max_ll, lse)
 
     def _reset_from_triangulation(self, tri, t0, t1, dphi) -> None:
         """Draw H, r from a triangulation's spread; phi points at the newest tip."""

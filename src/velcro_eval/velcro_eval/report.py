@@ -47,7 +47,7 @@ ABLATION = (
     ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
      {}),
     ('no initial triangulation', {'explore_until_theta': False}, {}),
-    ('explorations of -20 deg', {'explore_dphi_deg': -20.0}, {}),
+    ("explorations of -30 deg (Algorithm 1's side)", {'explore_dphi_deg': -30.0}, {}),
     ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
     ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
