@@ -290,7 +290,8 @@ def build_markdown(doc: dict) -> str:
         'rotation geometry (tips before and after a rotation pin the hinge and r), the '
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
-        'then explore every 5 cm or sooner on a curved track, -30 deg) and the look-ahead guard; '
+        'then explore every 5 cm or sooner on a curved track, +30 deg: toward steep peel '
+        'angles) and the look-ahead guard; '
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
