@@ -75,7 +75,7 @@ velcro_estimator:
       extrapolate: 0.5  # share of the newest curvature continued beyond the newest sample
       iterations: 6  # Gauss-Newton iterations
     # F1 also weights by a peel's tension: the strap holds no more than its peel force (beyond the paper)
-    peel_force_bound: true
+    peel_force_bound: false
     peel_force_nominal: 4.0  # G w of the strap: its peel force at phi - theta = 90 deg (measure it once) [N]
     # std of log(the strap's strength / nominal): strap to strap, along it, and the peel law
     peel_force_log_std: 0.4

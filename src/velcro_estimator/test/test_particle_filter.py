@@ -241,7 +241,7 @@ def _steep_start(psi_deg, seed=4, **cfg):
 def test_peel_force_bound_finds_a_steep_peel_angle():
     # Kendall at the nominal strength: psi = 145 deg holds 4 / (1 + cos 145 deg) = 22 N.
     # The prior spreads psi over 20-160 deg; the bound keeps psi >= ~135 deg (std 0.4).
-    pf, X = _steep_start(145.0)
+    pf, X = _steep_start(145.0, peel_force_bound=True)
     tension = 4.0 / (1.0 + math.cos(math.radians(145.0)))
     info = pf.update_peel_force(tension)
     assert info is not None and info.kind == 'peel_force'
@@ -253,12 +253,12 @@ def test_peel_force_bound_finds_a_steep_peel_angle():
 def test_peel_force_bound_is_silent_where_it_would_bias():
     # Off (the paper), or a tension the nominal strap holds at psi <= 90 deg
     # (below 4 N exp(2 x 0.4) = 8.9 N): no update, no particle changes.
-    for cfg, tension in (({'peel_force_bound': False}, 22.0), ({}, 8.5)):
+    for cfg, tension in (({}, 22.0), ({'peel_force_bound': True}, 8.5)):
         pf, _ = _steep_start(145.0, **cfg)
         before = pf.particles.copy()
         assert pf.update_peel_force(tension) is None
         np.testing.assert_array_equal(pf.particles, before)
-    pf, _ = _steep_start(145.0)
+    pf, _ = _steep_start(145.0, peel_force_bound=True)
     with pytest.raises(InvalidObservation):
         pf.update_peel_force(math.nan)
 

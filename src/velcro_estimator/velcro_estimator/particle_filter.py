@@ -168,7 +168,7 @@ class FilterConfig:
                                  'not added to the track', low=0.0)
     track: HingeTrackConfig = param(default_factory=HingeTrackConfig,
                                     doc='the bounded-curvature smoother of the hinge track')
-    peel_force_bound: bool = param(True, "F1 also weights by a peel's tension: the strap "
+    peel_force_bound: bool = param(False, "F1 also weights by a peel's tension: the strap "
                                    'holds no more than its peel force (beyond the paper)')
     peel_force_nominal: float = param(4.0, 'G w of the strap: its peel force at phi - theta = '
                                       '90 deg (measure it once) [N]', low=0.0)
