@@ -43,7 +43,7 @@ INITIALIZE, UPDATE = 0, 1
 PATH_RATE = 200.0        # [Hz] tip samples kept for a rotation's path fit
 PATH_SECONDS = 30.0      # [s] the longest primitive whose path is kept whole
 PEEL_TENSION_PERCENTILE = 90.0   # a peel's tension: robust to its rise and relaxation
-PEEL_TENSION_MIN_SAMPLES = 5
+PEEL_TENSION_MIN_SAMPLES = 5    # fewer taut path samples: no peel tension reported
 
 
 @dataclass(frozen=True)

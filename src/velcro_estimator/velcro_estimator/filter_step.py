@@ -39,7 +39,8 @@ class StepObservation:
     (:func:`velcro_estimator.hinge_track.rotation_from_path`); None: the
     commanded angle (the ideal execution about the true hinge).
     ``executed_dphi_std`` [rad]: that angle's standard error (inf: unknown, e.g.
-    a path that was no circle); None: the filter's ``rotation_sigma_dphi``.
+    a path that was no circle); None: an ideal execution
+    (:meth:`velcro_estimator.particle_filter.ParticleFilter.update_rotation`).
     ``peel_tension`` [N]: the tension a peel reached (its path's 90th
     percentile), for F1's peel-force bound; None: not measured.
     ``beta_std`` [rad]: the standard error of this beta beyond sigma_1 (the
