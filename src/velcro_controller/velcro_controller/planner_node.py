@@ -52,6 +52,40 @@ class EpisodeAborted(RuntimeError):
     """An episode cannot go on (timeout, rejection, cancel); the message is the reason."""
 
 
+class SerializedActionClient(ActionClient):
+    """
+    An ActionClient whose requests keep their responses when sent from another thread.
+
+    rclpy 7.1.6 (Jazzy) files a request's future only after the request has gone out.  If
+    an executor thread takes the response in between, it drops it ("Ignoring unexpected
+    goal response") and the future never completes (ros2/rclpy#1123; fixed upstream by
+    ros2/rclpy#1519).  The planner sends from its episode thread while other threads spin,
+    so each send holds a lock until its future is filed, and :meth:`execute` passes the
+    same lock before it matches responses to futures.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._request_lock = threading.Lock()
+
+    def send_goal_async(self, *args, **kwargs):
+        with self._request_lock:
+            return super().send_goal_async(*args, **kwargs)
+
+    def _cancel_goal_async(self, goal_handle):
+        with self._request_lock:
+            return super()._cancel_goal_async(goal_handle)
+
+    def _get_result_async(self, goal_handle):
+        with self._request_lock:
+            return super()._get_result_async(goal_handle)
+
+    async def execute(self, taken_data):
+        with self._request_lock:
+            pass    # a send in progress has filed its future once the lock is free
+        return await super().execute(taken_data)
+
+
 class PlannerNode(Node):
     """Thin adapter: PeelEpisode server, ExecutePrimitive client, FilterStep publisher."""
 
@@ -78,8 +112,8 @@ class PlannerNode(Node):
         if self.settings.ground_truth_topic:
             self.create_subscription(StrapState, self.settings.ground_truth_topic,
                                      self._on_truth, RELIABLE, callback_group=group)
-        self.primitive_client = ActionClient(self, ExecutePrimitive, '/velcro/execute_primitive',
-                                             callback_group=group)
+        self.primitive_client = SerializedActionClient(
+            self, ExecutePrimitive, '/velcro/execute_primitive', callback_group=group)
         self.server = ActionServer(
             self, PeelEpisode, '/velcro/peel_episode', execute_callback=self._execute,
             goal_callback=self._accept, cancel_callback=lambda _: CancelResponse.ACCEPT,
@@ -224,6 +258,12 @@ class PlannerNode(Node):
 
         def on_step(record) -> None:
             costs[0] += record.cost
+            # So far, for an episode that ends on an abort (a timeout, a lost force loop).
+            result.steps, result.total_cost = record.index, costs[0]
+            if int(record.plan.action.s) == 0:
+                result.peeling_steps += 1
+            else:
+                result.non_peeling_steps += 1
             self._feedback(goal_handle, record.index, record.plan.phase, record.belief, costs[0])
 
         out = run_loop(planner, execute, estimate, start, loop, on_step, cancelled)
@@ -267,7 +307,8 @@ class PlannerNode(Node):
         if not self.primitive_client.wait_for_server(timeout_sec=5.0):
             raise EpisodeAborted('force_loop_unavailable')
         since = time.monotonic()
-        handle = self._wait(self.primitive_client.send_goal_async(goal_msg), 5.0, 'primitive')
+        handle = self._wait(self.primitive_client.send_goal_async(goal_msg), 5.0,
+                            'primitive_accept')
         if not handle.accepted:
             raise EpisodeAborted('primitive_rejected')
         result_future = handle.get_result_async()
