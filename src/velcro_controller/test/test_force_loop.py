@@ -190,6 +190,29 @@ def test_stiff_strap_rotation_never_peels(offset):
         assert result.taut_fraction >= 0.99
 
 
+def test_a_slack_stiff_strap_is_taken_up_without_a_limit_cycle():
+    """
+    Slack mid-rotation on the stiff strap, 6 cycles of delay and a 10 ms arm lag.
+
+    A pull-out at the full retension speed lands k v lag = 8 N of tension before
+    the loop sees the strap taut, and the loop's back-off then slackens it again
+    (measured before the slow-start search: taut in 77 % of the cycles after the
+    first contact).
+    """
+    rig = Rig(delay=6, lag=0.01, ea=4000.0, slack=0.001)
+    _pretension(rig)
+    rig.strap.r += 0.0005                    # the strap goes 0.5 mm slack
+    r0, n0 = rig.strap.r, len(rig.tensions)
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-10.0),
+                          hinge=tuple(rig.strap.hinge)))
+    assert result.success, result.reason
+    tensions = np.asarray(rig.tensions[n0:])
+    taut = np.flatnonzero(tensions > rig.config.tension_threshold)
+    assert taut.size and taut[0] * rig.config.dt < 0.25       # taken up within 0.25 s
+    assert np.mean(tensions[taut[0]:] > rig.config.tension_threshold) >= 0.99
+    assert rig.strap.r - r0 <= 0.001
+
+
 def test_peel_advances_and_stays_taut():
     rig = Rig()
     _pretension(rig)

@@ -8,15 +8,17 @@ Stepped once per control cycle by ``force_loop_node``
 ``o`` along the measured strap direction (away from the hinge).  ``o`` is an
 integral-type correction, rate- and magnitude-limited, with a gain scheduled
 on the strap stiffness ``k = EA / r`` (the loop bandwidth is
-``regulation_bandwidth`` whatever r), so it stays stable from k = 700 to
-8000 N/m with a few cycles of delay:
+``regulation_bandwidth`` whatever r), so it stays stable from r = 5 to 55 cm
+with a few cycles of delay:
 
     do/dt = clip(bandwidth / k * (T_target - T) + ramp, -rate, rate)
     |o| <= max_offset
 
 plus, in rotations, a second integrator of the same error (zero at
 ``regulation_ramp`` x bandwidth) that tracks the ramp of the radius error
-when rotating about a wrong hinge
+when rotating about a wrong hinge; and, while the strap is slack, a
+pull-out that starts slow and speeds up the longer it stays slack (a stiff
+strap turns a fast search into an overshoot and a limit cycle)
 
 with T the low-passed, tared in-plane tension (``ArmModel.force_in_plane``,
 ``beta_and_tension``).  During a non-peel (rotation about the *estimated*
@@ -91,7 +93,8 @@ class ForceLoopConfig:
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
     retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
-                                   'when slack (after a peel, or mid-rotation) [m/s]',
+                                   'after a slack peel; the top speed of the search when '
+                                   'slack mid-primitive, which starts slow [m/s]',
                                    low=1e-4, high=0.2)
     pretension_hold: float = param(0.02, 'the pretension ends once the tension has stayed at '
                                    'the target this long (not on one noisy sample) [s]',
@@ -117,8 +120,9 @@ class ForceLoopConfig:
                               low=1e-4, high=0.5)
     relax_timeout: float = param(0.5, 'longest wait for that relaxation before rotating '
                                  'anyway [s]', low=0.0, high=10.0)
-    force_limit_lag: float = param(0.03, 'sensing and actuation delay a peel allows for as it '
-                                   'nears the force limit (a stuck strap is a stiff spring) [s]',
+    force_limit_lag: float = param(0.03, 'sensing and actuation delay of the tension loop, '
+                                   'allowed for by a peel nearing the force limit and by the '
+                                   'search of a slack strap (both meet a stiff spring) [s]',
                                    low=0.0, high=1.0)
     settle_timeout: float = param(0.5, 'longest wait after the trajectory for the joint '
                                   'command to catch up and the tension to return to its band '
@@ -332,6 +336,8 @@ class ForceLoop:
         self._pending: Optional[Result] = None
         self._relaxing = False
         self._above = 0
+        self._slack_since: Optional[float] = None
+        self._taut_since: Optional[float] = None
         self._last_good_direction: Optional[np.ndarray] = None
         self._clock = 0.0
 
@@ -643,8 +649,18 @@ class ForceLoop:
         rate = min(max(rate, -limit), limit)
         if tension < cfg.tension_threshold:
             # Slack: nothing pulls back, so the stiffness-scheduled gain is meaningless;
-            # search outwards at the retension speed until the strap is taut again.
-            rate = max(rate, cfg.retension_speed)
+            # search outwards until the strap is taut again.
+            self._taut_since = None
+            if self._slack_since is None:
+                self._slack_since = now
+            rate = max(rate, self._slack_search_speed(radius, now - self._slack_since))
+        else:
+            # A slack spell ends once the strap has stayed taut for a lag, not on
+            # one noisy sample.
+            if self._taut_since is None:
+                self._taut_since = now
+            if now - self._taut_since >= cfg.force_limit_lag:
+                self._slack_since = None
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)
         q = self._command_tip(nominal + self._offset * out)
@@ -675,6 +691,24 @@ class ForceLoop:
             if (self._settled() and held) or t > self._traj.duration + cfg.settle_timeout:
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
+
+    def _slack_search_speed(self, radius: float, slack_for: float) -> float:
+        """
+        Pull-out speed of a strap slack for ``slack_for`` seconds.
+
+        The loop sees the strap taut again ``force_limit_lag`` late, by which time
+        the tension has risen by k v lag (k = EA / r): at the retension speed that
+        is 8 N on a 10 cm strap, enough to start a limit cycle of slack and
+        overshoot.  So the search starts at the speed that overshoots by the
+        target tension and grows by that speed every lag it stays slack (a slack
+        that lasts was deeper), up to the retension speed.
+        """
+        cfg = self.config
+        if cfg.force_limit_lag <= 0.0:
+            return cfg.retension_speed
+        start = cfg.target_tension * radius / (cfg.strap_ea * cfg.force_limit_lag)
+        grown = start * (1.0 + slack_for / cfg.force_limit_lag)
+        return min(grown, cfg.retension_speed)
 
     def _peel_clock(self, tension: float) -> float:
         """
