@@ -175,7 +175,7 @@ def test_stiff_strap_rotation_never_peels(offset):
     The default, stiff strap (EA = 4 kN: 0.1 mm of stretch is 4 N at r = 10 cm).
 
     About the true hinge it stays taut; about a hinge 1 cm off it never peels,
-    but it is not kept taut throughout (measured 0.61-0.99 of the cycles,
+    but it is not kept taut throughout (measured 0.36-0.98 of the cycles,
     depending on the direction of the error): a known limit of regulating a
     stiff strap by position (see the issue note).
     """
