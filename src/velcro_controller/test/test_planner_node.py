@@ -50,7 +50,7 @@ class SlowSendHandle:
 
 @pytest.fixture
 def graph(monkeypatch):
-    """Yield (client node, executor) with an ExecutePrimitive server that succeeds at once."""
+    """Yield a client node, spun with an ExecutePrimitive server that succeeds at once."""
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN)
