@@ -9,6 +9,7 @@ on the client's rcl handle sleeps between sending a request and returning, so th
 executor takes the response first: the race of ros2/rclpy#1123, made certain.
 """
 
+import os
 import threading
 import time
 
@@ -48,10 +49,29 @@ class SlowSendHandle:
         return self._handle.__exit__(*exc)
 
 
+def _dds_threads() -> list:
+    """Name the Fast DDS threads of this process other than its SHM watchdog."""
+    names = []
+    for task in os.listdir('/proc/self/task'):
+        try:
+            with open(f'/proc/self/task/{task}/comm', encoding='utf-8') as stream:
+                names.append(stream.read().strip())
+        except OSError:
+            pass        # the thread has just ended
+    return sorted(n for n in names if n.startswith('dds.') and n != 'dds.shm.wdog')
+
+
 @pytest.fixture
-def graph(monkeypatch):
-    """Yield a client node, spun with an ExecutePrimitive server that succeeds at once."""
+def slow_client(monkeypatch):
+    """
+    Yield a factory of slow-sending clients, spun with a server that succeeds at once.
+
+    The teardown destroys every entity and the context and checks that no DDS
+    thread is left: later tests fork (flake8's workers), and a fork while DDS
+    threads hold locks can hang the child.
+    """
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    before = _dds_threads()
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN)
     server_node = rclpy.create_node('primitive_server', context=context)
@@ -67,13 +87,29 @@ def graph(monkeypatch):
     executor.add_node(client_node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
-    yield client_node
+    clients = []
+
+    def make(cls):
+        client = cls(client_node, ExecutePrimitive, 'execute_primitive')
+        clients.append(client)
+        assert client.wait_for_server(timeout_sec=30.0), 'no ExecutePrimitive server'
+        client._client_handle = SlowSendHandle(client._client_handle)
+        return client
+
+    yield make
     executor.shutdown(timeout_sec=5.0)
     spinner.join(timeout=5.0)
+    for client in clients:
+        client.destroy()
     server.destroy()
     server_node.destroy_node()
     client_node.destroy_node()
     rclpy.shutdown(context=context)
+    context.destroy()
+    deadline = time.monotonic() + 5.0
+    while _dds_threads() != before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _dds_threads() == before, 'DDS threads outlived the test'
 
 
 def _wait(future, timeout: float) -> bool:
@@ -82,15 +118,8 @@ def _wait(future, timeout: float) -> bool:
     return done.wait(timeout)
 
 
-def _slow_client(node, cls):
-    client = cls(node, ExecutePrimitive, 'execute_primitive')
-    assert client.wait_for_server(timeout_sec=30.0), 'no ExecutePrimitive server'
-    client._client_handle = SlowSendHandle(client._client_handle)
-    return client
-
-
-def test_goal_and_result_arrive_despite_a_slow_send(graph):
-    client = _slow_client(graph, SerializedActionClient)
+def test_goal_and_result_arrive_despite_a_slow_send(slow_client):
+    client = slow_client(SerializedActionClient)
     for _ in range(3):
         send = client.send_goal_async(ExecutePrimitive.Goal())
         assert _wait(send, WAIT), 'the goal response was lost'
@@ -101,8 +130,8 @@ def test_goal_and_result_arrive_despite_a_slow_send(graph):
         assert result.result().result.success
 
 
-def test_the_plain_client_loses_the_goal_response(graph):
+def test_the_plain_client_loses_the_goal_response(slow_client):
     """The control: if this fails, rclpy has the upstream fix and the subclass can go."""
-    client = _slow_client(graph, ActionClient)
+    client = slow_client(ActionClient)
     send = client.send_goal_async(ExecutePrimitive.Goal())
     assert not _wait(send, 2.0), 'rclpy no longer drops early goal responses'
