@@ -254,17 +254,16 @@ class PlannerNode(Node):
                                   info=outcome.info)
             return outcome
 
-        costs = [0.0]
-
         def on_step(record) -> None:
-            costs[0] += record.cost
             # So far, for an episode that ends on an abort (a timeout, a lost force loop).
-            result.steps, result.total_cost = record.index, costs[0]
+            result.steps = record.index
+            result.total_cost += record.cost
             if int(record.plan.action.s) == 0:
                 result.peeling_steps += 1
             else:
                 result.non_peeling_steps += 1
-            self._feedback(goal_handle, record.index, record.plan.phase, record.belief, costs[0])
+            self._feedback(goal_handle, record.index, record.plan.phase, record.belief,
+                           result.total_cost)
 
         out = run_loop(planner, execute, estimate, start, loop, on_step, cancelled)
         result.success = out.success
