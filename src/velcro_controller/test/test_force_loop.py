@@ -280,6 +280,9 @@ def test_force_limit_relieves_and_aborts():
     assert not result.success and result.reason == 'force_limit'
     assert result.max_tension > 2.0
     assert rig.tensions[-1] < 2.0            # relieved towards the hinge
+    # It stopped within the 1 N of stretch to the limit (0.25 mm at 4 N/mm) and the
+    # loop's lag: a few per cent of the 2 cm, which the planner predicts as a partial peel.
+    assert 0.0 < result.executed * 0.02 < 0.002
 
 
 @pytest.mark.parametrize('lag', [0.03, 0.0])
@@ -352,12 +355,54 @@ def test_cancel_holds():
     np.testing.assert_allclose(rig.commands[-1], held, atol=0.0)
 
 
-def test_slack_peel_end_detaches():
+def test_a_strap_that_comes_off_during_a_peel_is_detached():
     rig = Rig()
     _pretension(rig)
-    rig.strap.r = 10.0   # the strap came off: nothing pulls any more
-    result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.005))
-    assert result.success and result.detached
+    rig.step()
+    assert rig.loop.start(Goal(PEELING, alpha=math.radians(90.0), distance=0.01), rig.t) is None
+    for _ in range(25):                  # 50 ms of pulling on the attached strap
+        assert rig.step().result is None
+    rig.strap.r = 10.0                   # the strap came off: nothing pulls any more
+    for _ in range(20000):
+        result = rig.step().result
+        if result is not None:
+            break
+    assert result.success and result.detached and not result.taut
+
+
+def test_a_strap_that_lets_go_as_the_peel_stops_is_detached():
+    # The strap's end peels off as the motion stops: the low-passed tension then decays
+    # through the tautness threshold during the end hold and must not pass for a taut
+    # strap (the episode would go on slack and fail).
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    assert rig.loop.start(Goal(PEELING, alpha=math.radians(90.0), distance=0.01), rig.t) is None
+    out = rig.step()
+    while out.result is None and out.feedback.progress < 1.0:
+        out = rig.step()
+    for _ in range(6):                       # into the end hold
+        out = rig.step()
+    assert out.result is None and rig.tensions[-1] > 2.0     # held at the peel force
+    rig.strap.r = 10.0
+    for _ in range(20000):
+        if out.result is not None:
+            break
+        out = rig.step()
+    assert out.result.success and out.result.detached
+
+
+def test_a_peel_that_begins_slack_and_finds_no_tension_is_not_detached():
+    # A rotation about a wrong hinge can leave the tip centimetres inside the strap's
+    # reach: a 1 cm peel and the 2 cm pull-out after it then find no tension, yet the
+    # strap is on.  With no pull felt during the peel that is a slack outcome.
+    rig = Rig()
+    _pretension(rig)
+    tip = rig.arm.tip_plane(rig.q)
+    rig.strap.r = rig.strap.r + 0.04     # 4 cm of slack, still attached
+    result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.01))
+    assert result.success and not result.detached and not result.taut
+    assert np.hypot(*(rig.arm.tip_plane(rig.q) - tip)) > 0.02   # it did search
 
 
 def test_invalid_config_and_goal():

@@ -65,9 +65,9 @@ def test_forbidden_zone_judged_on_truth_else_estimate():
 
 
 def test_executor_failure_slack_run_and_stop_request():
-    result = run_loop(Script([PEEL]), lambda s: Outcome(failure='force_limit'), None,
+    result = run_loop(Script([PEEL]), lambda s: Outcome(failure='unreachable'), None,
                       np.zeros(5))
-    assert result.reason == 'force_limit' and not result.success
+    assert result.reason == 'unreachable' and not result.success
     result = run_loop(Script([TURN] * 5), lambda s: Outcome(slack=True),
                       lambda s, o: belief(), belief(), LoopConfig(max_slack_steps=3))
     assert result.reason == 'slack' and result.steps == 3 and result.slack_events == 3
@@ -77,3 +77,40 @@ def test_executor_failure_slack_run_and_stop_request():
     result = run_loop(Script([TURN] * 5), lambda s: Outcome(), lambda s, o: belief(),
                       belief(), LoopConfig(max_steps=4))
     assert result.reason == 'max_steps' and result.steps == 4
+
+
+class Explorer(Script):
+    """A scripted planner that records when the loop asks it to explore."""
+
+    def __init__(self, steps):
+        super().__init__(steps)
+        self.requests = []
+
+    def request_exploration(self):
+        self.requests.append(len(self.seen))
+
+
+def test_a_peel_stopped_at_the_force_limit_is_a_partial_peel_then_an_exploration():
+    # Stops at 40 % of the peel, twice in a row, a full peel, then three stops in a row:
+    # the first two runs are recovered, the third stop of the second run ends the episode.
+    stops = iter([True, True, False, True, True, True])
+    planner = Explorer([PEEL] * 6)
+    predicted = []
+
+    def execute(step):
+        return Outcome(failure='force_limit', executed=0.4) if next(stops) else Outcome()
+
+    def estimate(step, outcome):
+        assert not outcome.failure
+        predicted.append(step.action.d)
+        return belief()
+
+    result = run_loop(planner, execute, estimate, belief(), LoopConfig(max_force_limit_stops=2))
+    assert result.reason == 'force_limit' and result.steps == 6
+    assert result.force_limit_stops == 4
+    np.testing.assert_allclose(predicted, [0.004, 0.004, 0.01, 0.004, 0.004])
+    assert planner.requests == [1, 2, 4, 5]
+    # Off (0): the first stop ends the episode, as any executor failure.
+    result = run_loop(Explorer([PEEL]), lambda s: Outcome(failure='force_limit'),
+                      estimate, belief(), LoopConfig(max_force_limit_stops=0))
+    assert result.reason == 'force_limit' and result.steps == 1

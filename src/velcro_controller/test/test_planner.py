@@ -108,6 +108,18 @@ def test_divergence_flag_forces_exploration():
     assert planner.next_step(e).phase == 'explore'
 
 
+def test_a_requested_exploration_comes_next_in_any_phase():
+    planner = HeuristicPlanner(ALG1, np.random.default_rng(0))
+    aligned = est(0.0, math.pi / 2)
+    assert planner.next_step(aligned).phase == 'peel'
+    for _ in range(2):          # after a peel (explore phase) and after an exploration
+        planner.request_exploration()
+        step = planner.next_step(aligned)
+        assert step.phase == 'explore' and step.action.dphi == ALG1.explore_dphi
+    # Then Algorithm 1 goes on: reorient (here already aligned), peel.
+    assert planner.next_step(aligned).phase == 'peel'
+
+
 def test_forbidden_zone_rule():
     deg = math.radians
     assert forbidden_zone(deg(4.9), 0.0)

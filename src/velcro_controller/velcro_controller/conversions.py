@@ -58,7 +58,7 @@ def outcome_from_result(result, truth=None) -> Outcome:
     if not result.success:
         reason = result.reason or 'primitive_failed'
         return Outcome(failure='slack' if reason == NOT_TAUT else reason, truth=truth,
-                       info=result)
+                       executed=float(result.executed), info=result)
     return Outcome(finished=bool(result.detached), slack=not bool(result.taut) and
                    not bool(result.detached), truth=truth, info=result)
 

@@ -33,12 +33,12 @@ limited in velocity and acceleration.
 States: idle (hold), tare (average wrench samples -> bias), pretension
 (pull along alpha until the tension reaches the target), execute, retension
 (after a peel ending slack: pull out along the last strap direction; no
-tension -> detached), relieve (after a force-limit stop).  Faults: invalid
-samples are dropped and counted; stale input holds and aborts
-('stale_input'; a cycle that itself ran late only holds, for a grace of
-STALE_GRACE x stale_timeout, since the samples queued meanwhile arrive next);
-tension over the limit relieves and aborts ('force_limit');
-an unreachable path is refused before moving ('unreachable'); IK failure
+tension -> detached if the strap was held taut during the peel, else slack),
+relieve (after a force-limit stop).  Faults: invalid samples are dropped and
+counted; stale input holds and aborts ('stale_input'; a cycle that itself ran
+late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
+queued meanwhile arrive next); tension over the limit relieves and aborts
+('force_limit'); an unreachable path is refused before moving ('unreachable'); IK failure
 mid-way holds ('ik_failed'); cancel holds ('canceled').
 """
 
@@ -58,6 +58,8 @@ from velcro_estimator.params import check_ranges, param
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2
 #: A late cycle holds instead of aborting on old samples, for at most this many stale_timeouts.
 STALE_GRACE = 2.0
+#: A peel's tension that falls below this fraction of its peak within the end hold let go.
+LET_GO = 0.5
 IDLE, TARE, PRETENSIONING, EXECUTING, RETENSIONING, RELIEVING = (
     'idle', 'tare', 'pretension', 'execute', 'retension', 'relieve')
 
@@ -82,12 +84,12 @@ class ForceLoopConfig:
                               '/io_and_status_controller/zero_ftsensor); empty: average')
     stale_timeout: float = param(0.05, 'input older than this stops the primitive [s]',
                                  low=0.001, high=5.0)
-    path_velocity: float = param(0.2, 'tangential tip velocity limit [m/s]', low=1e-4,
-                                 high=1.0)
+    path_velocity: float = param(0.25, 'tangential tip velocity limit (ISO 10218-1 '
+                                 'reduced speed) [m/s]', low=1e-4, high=1.0)
     rotation_rate: float = param(0.5, 'angular rate limit of a rotation about the hinge '
                                  '(the tautness loop tracks hinge error x rate) [rad/s]',
                                  low=0.01, high=10.0)
-    path_acceleration: float = param(1.0, 'tangential tip acceleration limit [m/s^2]',
+    path_acceleration: float = param(2.0, 'tangential tip acceleration limit [m/s^2]',
                                      low=1e-3, high=20.0)
     path_jerk: float = param(20.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
@@ -206,6 +208,7 @@ class Result:
     taut: bool = False
     max_tension: float = 0.0
     taut_fraction: float = 0.0
+    executed: float = 1.0       # fraction of a peel's distance done before a force-limit stop
 
 
 @dataclass
@@ -325,6 +328,9 @@ class ForceLoop:
         self._direction: Optional[np.ndarray] = None
         self._cycles = 0
         self._taut_cycles = 0
+        self._taut_run = 0
+        self._held_taut = False
+        self._executed = 1.0
         self._max_tension = 0.0
         self._travel = 0.0
         self._start_tip = np.zeros(2)
@@ -336,6 +342,7 @@ class ForceLoop:
         self._pending: Optional[Result] = None
         self._relaxing = False
         self._above = 0
+        self._hold_peak = 0.0
         self._slack_since: Optional[float] = None
         self._taut_since: Optional[float] = None
         self._last_good_direction: Optional[np.ndarray] = None
@@ -455,7 +462,8 @@ class ForceLoop:
         return Result(success, reason, detached, tip, np.array([force[0], force[1], 0.0]),
                       torque, beta, tension, tension > self.config.tension_threshold,
                       self._max_tension,
-                      self._taut_cycles / self._cycles if self._cycles else 0.0)
+                      self._taut_cycles / self._cycles if self._cycles else 0.0,
+                      self._executed)
 
     def _finish(self, success: bool, reason: str, detached: bool = False) -> Result:
         result = self._result(success, reason, detached)
@@ -553,6 +561,9 @@ class ForceLoop:
         self._cycles += 1
         if tension > cfg.tension_threshold:
             self._taut_cycles += 1
+        # Evidence for "detached": the strap was held taut for a lag during this primitive.
+        self._taut_run = self._taut_run + 1 if tension > cfg.tension_threshold else 0
+        self._held_taut = self._held_taut or self._taut_run * cfg.dt >= cfg.force_limit_lag
         self._max_tension = max(self._max_tension, tension)
         limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
             else cfg.max_tension
@@ -560,6 +571,12 @@ class ForceLoop:
             self._pending = Result(False, 'force_limit')
             toward = -self._out_direction(force, tension, self._start_tip)
             tip_now = self.arm.tip_plane(self._q_cmd)
+            goal = self._goal
+            if goal is not None and goal.type == PEELING and self.state == EXECUTING:
+                # How far the peel got (the planner treats it as a partial peel).
+                along = float(np.dot(tip_now - self._start_tip,
+                                     (math.cos(goal.alpha), math.sin(goal.alpha))))
+                self._executed = min(max(along / goal.distance, 0.0), 1.0)
             self._traj = TipTrajectory.line(tip_now, math.atan2(toward[1], toward[0]),
                                             cfg.relief_distance, self.limits)
             self._t0 = now
@@ -602,13 +619,20 @@ class ForceLoop:
     def _retension_cycle(self, now: float, t: float, force, tension: float) -> CycleOutput:
         cfg = self.config
         if tension > cfg.tension_threshold:
-            return CycleOutput(self._hold(), self._finish(True, ''), None)
+            # Stop pulling; taut for a hold, not on the tail of a tension letting go.
+            self._above += 1
+            done = self._finish(True, '') if self._above * cfg.dt >= cfg.pretension_hold \
+                else None
+            return CycleOutput(self._hold(), done, None if done else self._feedback(1.0, tension))
+        self._above = 0
         self._travel = min(self._travel + cfg.retension_speed * cfg.dt, self._traj.length)
         q = self._command_tip(self._traj.point(self._travel))
         if q is None:
             return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
         if self._travel >= self._traj.length:
-            return CycleOutput(q, self._finish(True, '', detached=True), None)
+            # Off only if it pulled during this peel: a peel that began slack (after a
+            # rotation about a wrong hinge) and found no tension is slack, not detached.
+            return CycleOutput(q, self._finish(True, '', detached=self._held_taut), None)
         return CycleOutput(q, None, self._feedback(1.0, tension))
 
     def _execute_cycle(self, now: float, t: float, force, tension: float) -> CycleOutput:
@@ -668,14 +692,7 @@ class ForceLoop:
             return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
         if progress >= 1.0 and t >= self._traj.duration:
             if goal.type == PEELING and tension <= cfg.tension_threshold:
-                if cfg.retension_travel <= 0.0:
-                    return CycleOutput(q, self._finish(True, '', detached=True), None)
-                tip = self.arm.tip_plane(self._q_cmd)
-                self._traj = TipTrajectory.line(tip, math.atan2(out[1], out[0]),
-                                                cfg.retension_travel, self.limits)
-                self._travel = 0.0
-                self.state = RETENSIONING
-                return CycleOutput(q, None, self._feedback(1.0, tension))
+                return self._start_retension(q, out, tension)
             # End taut, so the estimator's dwell sees a strap it can measure: a rotation
             # about a wrong hinge may end slack or pulled; the regulation goes on until the
             # tension is back in the band it tracks (a peel: merely taut).
@@ -687,10 +704,28 @@ class ForceLoop:
             else:
                 in_band = tension > cfg.tension_threshold
             self._above = self._above + 1 if in_band else 0
+            self._hold_peak = max(self._hold_peak, tension) if self._above > 1 else tension
             held = self._above * cfg.dt >= cfg.pretension_hold
+            if goal.type == PEELING and held and tension < LET_GO * self._hold_peak:
+                # The tension of a strap held at rest stays; one that falls by half
+                # within the hold is letting go (the end of the strap peeled off).
+                return self._start_retension(q, out, tension)
             if (self._settled() and held) or t > self._traj.duration + cfg.settle_timeout:
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
+
+    def _start_retension(self, q: np.ndarray, out: np.ndarray, tension: float) -> CycleOutput:
+        """After a peel that ended slack: pull out along the strap to find it, or 'detached'."""
+        cfg = self.config
+        if cfg.retension_travel <= 0.0:
+            return CycleOutput(q, self._finish(True, '', detached=self._held_taut), None)
+        tip = self.arm.tip_plane(self._q_cmd)
+        self._traj = TipTrajectory.line(tip, math.atan2(out[1], out[0]),
+                                        cfg.retension_travel, self.limits)
+        self._travel = 0.0
+        self._above = 0
+        self.state = RETENSIONING
+        return CycleOutput(q, None, self._feedback(1.0, tension))
 
     def _slack_search_speed(self, radius: float, slack_for: float) -> float:
         """

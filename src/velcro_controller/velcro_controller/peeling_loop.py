@@ -23,12 +23,19 @@ Termination: ``'success'`` when the strap is off; ``'forbidden_zone'`` when
 is there stops); ``'max_steps'``; ``'slack'`` after ``max_slack_steps`` slack
 actions in a row (the tautness assumption of Sec. III-A broke);
 ``'filter_diverged'`` after ``max_divergences`` reported divergences (0: never);
-or the executor's own failure (``outcome.failure``, e.g. ``'force_limit'``).
+or the executor's own failure (``outcome.failure``, e.g. ``'unreachable'``).
+
+A peel that stopped at the force limit (beyond the paper: the ideal strap has
+no peel force) is the one failure the loop recovers from, up to
+``max_force_limit_stops`` times in a row: the strap would not follow within
+the limit, so psi is steeper than the estimate says (the peel force grows as
+1 / (1 + cos psi)).  The filter predicts the part of the peel that was done,
+and the planner explores before it peels again.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, List, Optional
 
 import numpy as np
@@ -36,6 +43,7 @@ from velcro_controller.planner import forbidden_zone, PlannedStep
 from velcro_estimator.strap_model import CostWeights, path_cost, PHI, R, THETA, wrap_angle
 
 INTERPOLATION_SAMPLES = 10
+FORCE_LIMIT = 'force_limit'
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,12 +55,14 @@ class Outcome:
     the cost; ``truth``: the true state after it (simulation only);
     ``finished``: the strap is off; ``slack``: the action left the strap slack
     (the executor has re-tensioned it); ``failure``: a non-empty reason stops
-    the episode (the executor could not or must not go on).
+    the episode (the executor could not or must not go on); ``executed``: the
+    fraction of a peel's d done before a ``'force_limit'`` stop.
     """
 
     finished: bool = False
     slack: bool = False
     failure: str = ''
+    executed: float = 1.0
     path: Optional[np.ndarray] = None
     truth: Optional[np.ndarray] = None
     info: Any = None
@@ -72,6 +82,7 @@ class LoopConfig:
 
     max_steps: int = 600
     max_slack_steps: int = 3
+    max_force_limit_stops: int = 2
     max_divergences: int = 0
     forbidden_margin_deg: float = 5.0
     weights: CostWeights = field(default_factory=CostWeights)
@@ -81,8 +92,10 @@ class LoopConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f'LoopConfig.{name} must be an int >= 1, got {value!r}')
-        if int(self.max_divergences) != self.max_divergences or self.max_divergences < 0:
-            raise ValueError('LoopConfig.max_divergences must be an int >= 0')
+        for name in ('max_divergences', 'max_force_limit_stops'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or int(value) != value or value < 0:
+                raise ValueError(f'LoopConfig.{name} must be an int >= 0, got {value!r}')
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,6 +123,7 @@ class LoopResult:
     explorations: int = 0
     divergences: int = 0
     slack_events: int = 0
+    force_limit_stops: int = 0
     final: Optional[Belief] = None
     records: List[StepRecord] = field(default_factory=list)
 
@@ -137,7 +151,7 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
     belief: Optional[Belief] = None if full_obs else start
     truth = np.asarray(start, dtype=float) if full_obs else None
     result = LoopResult()
-    slack_run = 0
+    slack_run = stop_run = 0
     while result.steps < config.max_steps:
         if should_stop is not None:
             reason = should_stop()
@@ -158,6 +172,17 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             result.nonpeel_actions += 1
         if plan.phase == 'explore':
             result.explorations += 1
+        if (outcome.failure == FORCE_LIMIT and int(action.s) == 0
+                and stop_run < config.max_force_limit_stops):
+            stop_run += 1
+            result.force_limit_stops += 1
+            plan = replace(plan, action=replace(action, d=action.d * outcome.executed))
+            outcome = replace(outcome, failure='')
+            request_exploration = getattr(planner, 'request_exploration', None)
+            if request_exploration is not None:
+                request_exploration()
+        elif int(action.s) == 0:
+            stop_run = 0
         if outcome.failure:
             result.reason = outcome.failure
             break

@@ -346,6 +346,7 @@ class HeuristicPlanner:
         self._blind_explorations = 0
         self._undo_blind = False
         self._explored_since_peel = False
+        self._exploration_requested = False
         self.guard_stats = GuardStats()
         self.last_z: Optional[float] = None
         self.last_draw: Optional[float] = None
@@ -354,6 +355,10 @@ class HeuristicPlanner:
     def phase(self) -> str:
         """Return the phase the next call starts from."""
         return self._phase
+
+    def request_exploration(self) -> None:
+        """Explore next (the loop asks after a peel stopped at the force limit)."""
+        self._exploration_requested = True
 
     # -- Algorithm 1 -----------------------------------------------------------------
     def next_step(self, estimate, particles: Optional[np.ndarray] = None,
@@ -374,6 +379,9 @@ class HeuristicPlanner:
         cfg = self.config
         if self._r_at_explore is None:
             self._r_at_explore = float(mean[R])
+        if self._exploration_requested:
+            self._exploration_requested = False
+            return self._explore(mean)
         blind = (cfg.explore_until_theta and getattr(estimate, 'theta_fit', None) is None
                  and self._blind_explorations < 3)
         if blind:

@@ -23,6 +23,9 @@ class PlannerNodeConfig:
                            high=100000)
     max_slack_steps: int = param(3, 'slack primitives in a row that fail an episode', low=1,
                                  high=1000)
+    max_force_limit_stops: int = param(2, 'peels stopped at the force limit in a row that an '
+                                       'episode recovers from (partial peel, explore)',
+                                       low=0, high=100)
     pretension_alpha: float = param(math.pi / 2, 'direction of the pretension pull, the '
                                     "paper's initial phi0 (plane frame)", deg=True)
     pretension_travel: float = param(0.05, 'longest pretension pull before giving up [m]',

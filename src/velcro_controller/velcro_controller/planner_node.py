@@ -206,6 +206,7 @@ class PlannerNode(Node):
                              guard_enabled=goal.lookahead_guard == PeelEpisode.Goal.GUARD_ON)
         loop = LoopConfig(max_steps=int(goal.max_steps or settings.max_steps),
                           max_slack_steps=settings.max_slack_steps,
+                          max_force_limit_stops=settings.max_force_limit_stops,
                           forbidden_margin_deg=config.forbidden_margin_deg)
         full_obs = method == 'full_obs'
         state = {'belief': None}
@@ -272,6 +273,7 @@ class PlannerNode(Node):
         result.steps = out.steps
         result.peeling_steps = out.peel_actions
         result.non_peeling_steps = out.nonpeel_actions
+        result.force_limit_stops = out.force_limit_stops
         final = out.final
         if final is not None:
             result.peeled_length = float(np.asarray(final.estimate.mean)[R])

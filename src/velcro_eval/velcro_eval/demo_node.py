@@ -327,6 +327,7 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'planner_success': bool(episode.success), 'planner_cost': float(episode.total_cost),
         'peeling_steps': int(episode.peeling_steps),
         'non_peeling_steps': int(episode.non_peeling_steps),
+        'force_limit_stops': int(episode.force_limit_stops),
         'method': args.method, 'startup_s': t_start - wall0,
         'sim_integrated_cost': metrics.get('sim_integrated_cost'),
         **{k: metrics[k] for k in ('estimates', 'estimates_finite', 'estimate_angles_wrapped',
