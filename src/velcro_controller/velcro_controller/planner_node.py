@@ -48,6 +48,10 @@ PRIMITIVE_NAMES = {MotionPrimitive.PEELING: 'peel', MotionPrimitive.NON_PEELING:
                    MotionPrimitive.PRETENSION: 'pretension'}
 
 
+#: Why an episode ends when the node shuts down under it.
+SHUTDOWN = 'shutdown'
+
+
 class EpisodeAborted(RuntimeError):
     """An episode cannot go on (timeout, rejection, cancel); the message is the reason."""
 
@@ -177,6 +181,8 @@ class PlannerNode(Node):
             result.success, result.failure_reason = False, str(err)
         finally:
             self.busy = False
+        if not self.context.ok():
+            return result                 # shutting down: no goal state to report to
         if result.failure_reason == 'canceled':
             goal_handle.canceled()
         elif result.success:
@@ -212,6 +218,8 @@ class PlannerNode(Node):
         state = {'belief': None}
 
         def cancelled() -> str:
+            if not self.context.ok():
+                return SHUTDOWN
             return 'canceled' if goal_handle.is_cancel_requested else ''
 
         pretension = conversions.fill_pretension_goal(
@@ -299,6 +307,8 @@ class PlannerNode(Node):
         waited = 0.0
         while not done.wait(0.05):
             waited += 0.05
+            if not self.context.ok():
+                raise EpisodeAborted(SHUTDOWN)
             if waited > timeout:
                 raise EpisodeAborted(f'{what}_timeout')
         return future.result()
@@ -318,6 +328,10 @@ class PlannerNode(Node):
         waited, canceled = 0.0, False
         while not done.wait(0.02):
             waited += 0.02
+            if not self.context.ok():
+                # Ctrl-C: end the episode thread now (the interpreter waits for it); the
+                # force loop finishes or holds on its own.
+                raise EpisodeAborted(SHUTDOWN)
             if goal_handle.is_cancel_requested and not canceled:
                 handle.cancel_goal_async()
                 canceled = True
@@ -339,10 +353,15 @@ class PlannerNode(Node):
         msg = conversions.fill_filter_step(FilterStep(), seq, mode, plan)
         msg.header.stamp = self.get_clock().now().to_msg()
         self.step_pub.publish(msg)
+        deadline = time.monotonic() + self.settings.estimate_timeout
         with self.cond:
-            if not self.cond.wait_for(lambda: seq in self.estimates,
-                                      self.settings.estimate_timeout):
-                raise EpisodeAborted('estimate_timeout')
+            while seq not in self.estimates:
+                left = deadline - time.monotonic()
+                if not self.context.ok():
+                    raise EpisodeAborted(SHUTDOWN)
+                if left <= 0.0:
+                    raise EpisodeAborted('estimate_timeout')
+                self.cond.wait(min(left, 0.05))
             self.cond.wait_for(lambda: seq in self.clouds, self.settings.cloud_wait)
             estimate = self.estimates[seq]
             cloud = self.clouds.get(seq)
@@ -374,6 +393,11 @@ def main(args=None) -> None:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # After Ctrl-C, what the executor raises as rclpy's signal handler shuts the
+        # context down under it (a publish or a wait set on the invalid context).
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

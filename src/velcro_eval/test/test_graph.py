@@ -17,9 +17,11 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import time
 
 import pytest
 from velcro_eval.demo_node import SIM_STALE_TIMEOUT
+from velcro_eval.graph import EXIT_CODES_FILE
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = HERE / 'graph_scenarios.yaml'
@@ -61,6 +63,8 @@ def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset):
                       '--truth-topic', truth)
     assert result['success'], result['output'][-3000:]
     assert result['returncode'] == 0
+    # Every node stops by itself on SIGINT: none needed Graph.stop's SIGTERM or SIGKILL.
+    assert min(result['node_exit_codes'].values()) >= 0, result['node_exit_codes']
     # Only the demo's monitor reads the ground truth.
     assert result['truth_readers'] == ['velcro_demo']
     check_sane(result)
@@ -101,3 +105,35 @@ def test_sim_swap_with_another_arm_publisher(tmp_path):
     assert 'strap off' in arm_output
     check_sane(result)
     assert result['cost'] > 0.0
+
+
+def test_ctrl_c_mid_episode_stops_every_node_cleanly(tmp_path):
+    """SIGINT to the demo mid-episode (a user's Ctrl-C): every node stops by itself, promptly."""
+    logs = tmp_path / 'logs'
+    command = [sys.executable, '-m', 'velcro_eval.demo_node', '--quiet', '--log-dir', str(logs),
+               '--scenario', str(SCENARIOS), '--name', 'short_flat']
+    demo = subprocess.Popen(command, env=domain_env(3), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + TIMEOUT
+        force_log = logs / 'force_loop.log'
+        # Mid-episode: the planner waits on a primitive or an estimate.
+        while time.monotonic() < deadline and demo.poll() is None:
+            if force_log.exists() and force_log.read_text().count(' ended: ') >= 4:
+                break
+            time.sleep(0.2)
+        assert demo.poll() is None, demo.communicate()[0][-3000:]
+        stopped = time.monotonic()
+        os.killpg(demo.pid, signal.SIGINT)
+        output = demo.communicate(timeout=30)[0]
+        took = time.monotonic() - stopped
+    finally:
+        if demo.poll() is None:
+            os.killpg(demo.pid, signal.SIGKILL)
+            demo.communicate()
+    codes = json.loads((logs / EXIT_CODES_FILE).read_text())
+    assert set(codes) == {'sim', 'force_loop', 'estimator', 'planner'}
+    # Graph.stop escalates to SIGTERM after 5 s: a node that needed it exits -15.  (Before,
+    # the planner's episode thread waited out its 60 s primitive timeout.)
+    assert min(codes.values()) >= 0, (codes, output[-2000:])
+    assert took < 5.0

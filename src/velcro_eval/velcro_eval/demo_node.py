@@ -268,6 +268,7 @@ def run(args) -> Dict[str, Any]:
             node.destroy_node()
             rclpy.try_shutdown()
     result['log_dir'] = str(log_dir)
+    result['node_exit_codes'] = graph.exit_codes    # < 0: a node needed SIGTERM or SIGKILL
     return result
 
 

@@ -12,6 +12,7 @@ SIGTERM, then SIGKILL, each with a bounded wait.  Logs go to files.
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 import signal
@@ -79,6 +80,10 @@ def ros_args(param_files: Iterable[Path], params: Mapping[str, object] = (),
     return args
 
 
+#: The nodes' exit codes after a stop (< 0: killed by Graph.stop's signal), in the log folder.
+EXIT_CODES_FILE = 'exit_codes.json'
+
+
 class Graph:
     """A set of node processes started together and stopped by pid (a context manager)."""
 
@@ -89,6 +94,7 @@ class Graph:
         self.extra = [Path(p) for p in extra_param_files]
         self.env = dict(os.environ if env is None else env)
         self.processes: Dict[str, subprocess.Popen] = {}
+        self.exit_codes: Dict[str, int] = {}      # by node, once stopped
         self._logs = []
 
     def start(self, key: str, params: Mapping[str, object] = (),
@@ -157,10 +163,13 @@ class Graph:
         for log in self._logs:
             log.close()
         self._logs = []
-        return {k: p.returncode for k, p in self.processes.items()}
+        codes = {k: p.returncode for k, p in self.processes.items()}
+        # Also on disk, for a run that ends on an exception (Ctrl-C).
+        (self.log_dir / EXIT_CODES_FILE).write_text(json.dumps(codes), encoding='utf-8')
+        return codes
 
     def __enter__(self) -> 'Graph':
         return self
 
     def __exit__(self, *exc) -> None:
-        self.stop()
+        self.exit_codes = self.stop()

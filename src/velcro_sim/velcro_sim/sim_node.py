@@ -186,6 +186,11 @@ def main(args=None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # After Ctrl-C, what the executor raises as rclpy's signal handler shuts the
+        # context down under it (a publish or a wait set on the invalid context).
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
