@@ -328,8 +328,7 @@ class ForceLoop:
         self._direction: Optional[np.ndarray] = None
         self._cycles = 0
         self._taut_cycles = 0
-        self._taut_run = 0
-        self._held_taut = False
+        self._held_taut = False            # taut for a lag in this peel: evidence for 'detached'
         self._executed = 1.0
         self._max_tension = 0.0
         self._travel = 0.0
@@ -561,9 +560,6 @@ class ForceLoop:
         self._cycles += 1
         if tension > cfg.tension_threshold:
             self._taut_cycles += 1
-        # Evidence for "detached": the strap was held taut for a lag during this primitive.
-        self._taut_run = self._taut_run + 1 if tension > cfg.tension_threshold else 0
-        self._held_taut = self._held_taut or self._taut_run * cfg.dt >= cfg.force_limit_lag
         self._max_tension = max(self._max_tension, tension)
         limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
             else cfg.max_tension
@@ -685,6 +681,7 @@ class ForceLoop:
                 self._taut_since = now
             if now - self._taut_since >= cfg.force_limit_lag:
                 self._slack_since = None
+                self._held_taut = True
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)
         q = self._command_tip(nominal + self._offset * out)
