@@ -268,12 +268,27 @@ def test_planner_needs_injected_rng():
         planner.next_step(StubEstimate(np.array([0.0, 0.0, np.inf, 0.0, 0.1])))
 
 
+def test_convex_margin_aims_below_the_right_angle_and_holds_phi_on_a_flat_strap():
+    margin = math.radians(10.0)
+    planner = HeuristicPlanner(replace(ALG1, convex_margin=margin), np.random.default_rng(0))
+    theta = 0.3
+    step = planner.next_step(est(theta, theta + math.pi / 2))
+    assert step.phase == 'reorient' and step.action.dphi == pytest.approx(-margin)
+    step = planner.next_step(est(theta, theta + math.pi / 2 - margin))
+    assert step.phase == 'peel'
+    # alpha = theta + (phi - theta) / 2: the peel keeps phi on a flat strap (the paper).
+    assert step.action.alpha == pytest.approx(theta + (math.pi / 2 - margin) / 2)
+    with pytest.raises(ValueError, match='convex_margin'):
+        PlannerConfig(convex_margin=math.radians(50.0))
+
+
 def test_paper_exact_is_algorithm1():
     cfg = PlannerConfig().paper_exact()
     assert not cfg.guard_enabled
     assert not cfg.explore_on_divergence and not cfg.explore_until_theta
     assert cfg.explore_spacing == 0.0
     assert cfg.explore_dphi == pytest.approx(-math.pi / 4)
+    assert cfg.convex_margin == 0.0
 
 
 @dataclass
@@ -306,13 +321,14 @@ def test_exploration_spacing_shrinks_with_the_track_curvature():
 def test_explore_until_theta_triangulates_before_the_first_peel():
     cfg = replace(ALG1, explore_until_theta=True)
     planner = HeuristicPlanner(cfg, np.random.default_rng(0))
-    e = est(0.0, math.pi / 2)
+    # The filter's mean theta has drifted 30 deg off its prior's phi - 90 deg.
+    e = est(math.radians(30.0), math.pi / 2)
     e.theta_fit = None
     steps = [planner.next_step(e) for _ in range(4)]
     # Explore, rotate back (the exploration may have turned towards the
     # surface), peel once, explore again (now two hinges: a theta).
     assert [step.phase for step in steps] == ['explore', 'reorient', 'peel', 'explore']
-    # The peel takes Algorithm 1's theta + 45 deg on the mean theta.
+    # The peel takes Algorithm 1's theta + 45 deg on the prior's theta.
     assert steps[2].action.alpha == pytest.approx(math.pi / 4)
 
 

@@ -37,7 +37,14 @@ The exploration schedule (beyond the paper) explores before the first peel
 until theta is measured, then whenever the peeled length grew by
 ``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
 most ``explore_turn`` between measurements).
-With the guard off the planner is Algorithm 1 exactly as written.
+
+The convex margin (beyond the paper) aims steps 1 and 2 at ``phi - theta =
+pi/2 - convex_margin`` instead of pi/2, peeling at ``alpha = theta + pi/4 -
+convex_margin / 2`` (the paper's ``alpha = theta + (phi - theta) / 2``, which
+holds phi on a flat strap).  A convex bend turns theta away from phi between
+two measurements of it, toward the run-away peel near pi; the margin costs
+``1 + margin^2`` per cm of eq. (9) instead of 1.
+``PlannerConfig.paper_exact()`` is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
 rclpy, message packages or the simulator.
@@ -134,8 +141,14 @@ class PlannerConfig:
         peel_offset: alpha - theta of the peeling action (Algorithm 1: pi/4).
         explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4;
             the sign chooses the side of the strap the exploration turns to).
-        reorient_tolerance: |phi - theta - pi/2| above which the heuristic
-            reorients (Algorithm 1's "phi - theta != pi/2" with estimates).
+        reorient_tolerance: |phi - theta - (pi/2 - convex_margin)| above which
+            the heuristic reorients (Algorithm 1's "phi - theta != pi/2" with
+            estimates).
+        convex_margin: the heuristic keeps phi - theta this far below pi/2
+            (and peels at alpha = theta + peel_offset - convex_margin / 2, the
+            paper's alpha = theta + (phi - theta) / 2 that holds phi on a flat
+            strap): a margin from the run-away peel near pi, into which a
+            convex bend turns the strap faster than the estimate follows.
         full_obs_tolerance: the same threshold for the Full-Obs baseline.
         forbidden_margin_deg: half-width of the forbidden zone (5 deg).
         guard_enabled: switch the look-ahead guard on or off.
@@ -165,14 +178,18 @@ class PlannerConfig:
     step_length: float = param(0.01, 'd of the peeling action (Algorithm 1: 1 cm) [m]', low=0.0,
                                high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
-                               '(Algorithm 1: 45 deg)', deg=True)
+                               '(Algorithm 1: 45 deg), less half the convex margin', deg=True)
     explore_dphi: float = param(math.pi / 6.0, 'delta phi of the exploratory action '
                                 '(Algorithm 1: -45 deg; 30 deg triangulates the hinge to '
                                 '~2 mm at 60 % of the cost, and turns toward steep peel '
                                 'angles, where a real strap holds more: a turn toward small '
                                 'ones peels it by accident near G w / 2)', deg=True)
-    reorient_tolerance: float = param(math.radians(0.5), 'reorient when |phi - theta - 90 deg| '
-                                      'exceeds this', deg=True)
+    reorient_tolerance: float = param(math.radians(0.5), 'reorient when phi - theta is off its '
+                                      'target (90 deg - convex_margin) by more than this',
+                                      deg=True)
+    convex_margin: float = param(math.radians(10.0), 'peel at phi - theta = 90 deg minus this, '
+                                 'a margin from the run-away peel a convex bend turns the '
+                                 'strap into (beyond the paper; 0: Algorithm 1)', deg=True)
     full_obs_tolerance: float = param(1e-9, 'reorient threshold of the Full-Obs baseline [rad]',
                                       low=0.0, high=math.pi / 4.0)
     forbidden_margin_deg: float = param(5.0, 'forbidden zone: phi - theta < margin or > 180 - '
@@ -216,6 +233,9 @@ class PlannerConfig:
         if self.explore_dphi == 0.0:
             raise ValueError('PlannerConfig.explore_dphi must be non-zero')
         _check_range('reorient_tolerance', self.reorient_tolerance, 0.0, math.pi / 4.0)
+        _check_range('convex_margin', self.convex_margin, 0.0, math.pi / 4.0, high_open=True)
+        if self.convex_margin / 2.0 >= self.peel_offset:
+            raise ValueError('PlannerConfig: convex_margin / 2 must be below peel_offset')
         _check_range('full_obs_tolerance', self.full_obs_tolerance, 0.0, math.pi / 4.0)
         _check_range('forbidden_margin_deg', self.forbidden_margin_deg, 0.0, 45.0,
                      high_open=True)
@@ -247,7 +267,7 @@ class PlannerConfig:
         """Return this config as Algorithm 1 exactly (every addition beyond the paper off)."""
         return replace(self, explore_dphi=-math.pi / 4.0, guard_enabled=False,
                        explore_on_divergence=False, explore_spacing=0.0,
-                       explore_until_theta=False, explore_on_health=True)
+                       explore_until_theta=False, explore_on_health=True, convex_margin=0.0)
 
     @classmethod
     def from_dict(cls, params: dict) -> 'PlannerConfig':
@@ -396,9 +416,13 @@ class HeuristicPlanner:
                 return PlannedStep(Action(0.0, 0.0, 1, -float(cfg.explore_dphi)), (F1, F2),
                                    False, REORIENT)
             # theta is not measured yet: do not reorient on the prior; peel one
-            # step as Algorithm 1 would, then triangulate the hinge again.
+            # step as Algorithm 1 would on the prior's theta (phi - 90 deg; until
+            # the hinge moves, the filter's mean theta is that prior's, drifted by
+            # resampling), then triangulate the hinge again.
             self._phase = EXPLORE
-            step = self._peel(mean, particles, weights)
+            prior = mean.copy()
+            prior[THETA] = mean[PHI] - HALF_PI
+            step = self._peel(prior, particles, weights)
             if step.phase == EXPLORE:
                 self._phase = REORIENT
             return step
@@ -417,7 +441,7 @@ class HeuristicPlanner:
                 return self._explore(mean)
         if self._phase == REORIENT:
             self._phase = PEEL
-            dpsi = float(wrap_angle(HALF_PI - (mean[PHI] - mean[THETA])))
+            dpsi = float(wrap_angle(HALF_PI - cfg.convex_margin - (mean[PHI] - mean[THETA])))
             if abs(dpsi) > cfg.reorient_tolerance:
                 return PlannedStep(Action(0.0, 0.0, 1, dpsi), (F1, F2), False, REORIENT)
         # Peel phase.
@@ -449,7 +473,7 @@ class HeuristicPlanner:
     def _peel(self, mean: np.ndarray, particles: Optional[np.ndarray],
               weights: Optional[np.ndarray]) -> PlannedStep:
         cfg = self.config
-        alpha = float(wrap_angle(mean[THETA] + cfg.peel_offset))
+        alpha = float(wrap_angle(mean[THETA] + cfg.peel_offset - 0.5 * cfg.convex_margin))
         d = cfg.step_length
         if not cfg.guard_enabled:
             return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL)
