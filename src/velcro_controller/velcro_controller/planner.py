@@ -144,11 +144,8 @@ class PlannerConfig:
         reorient_tolerance: |phi - theta - (pi/2 - convex_margin)| above which
             the heuristic reorients (Algorithm 1's "phi - theta != pi/2" with
             estimates).
-        convex_margin: the heuristic keeps phi - theta this far below pi/2
-            (and peels at alpha = theta + peel_offset - convex_margin / 2, the
-            paper's alpha = theta + (phi - theta) / 2 that holds phi on a flat
-            strap): a margin from the run-away peel near pi, into which a
-            convex bend turns the strap faster than the estimate follows.
+        convex_margin: how far below pi/2 the heuristic keeps phi - theta
+            (the module docstring says why).
         full_obs_tolerance: the same threshold for the Full-Obs baseline.
         forbidden_margin_deg: half-width of the forbidden zone (5 deg).
         guard_enabled: switch the look-ahead guard on or off.
