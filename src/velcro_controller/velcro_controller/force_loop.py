@@ -51,6 +51,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from velcro_controller.ik import IKSolver
+from velcro_controller.peeling_loop import FORCE_LIMIT
 from velcro_controller.tip_trajectory import PathLimits, TipTrajectory
 from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
 from velcro_estimator.params import check_ranges, param
@@ -564,7 +565,7 @@ class ForceLoop:
         limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
             else cfg.max_tension
         if self.state != RELIEVING and tension > limit:
-            self._pending = Result(False, 'force_limit')
+            self._pending = Result(False, FORCE_LIMIT)
             toward = -self._out_direction(force, tension, self._start_tip)
             tip_now = self.arm.tip_plane(self._q_cmd)
             goal = self._goal
@@ -584,7 +585,7 @@ class ForceLoop:
             q = self._command_tip(xy)
             if q is None or progress >= 1.0:
                 return CycleOutput(self._hold() if q is None else q,
-                                   self._finish(False, 'force_limit'), None)
+                                   self._finish(False, FORCE_LIMIT), None)
             return CycleOutput(q, None, self._feedback(progress, tension))
         if self.state == PRETENSIONING:
             return self._pretension_cycle(now, t, tension)

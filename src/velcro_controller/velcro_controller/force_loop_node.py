@@ -14,9 +14,7 @@ a PRETENSION tares through the driver instead of averaging.
 """
 
 from geometry_msgs.msg import WrenchStamped
-import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
@@ -29,6 +27,7 @@ from velcro_controller.force_loop import (
 from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.ros_params import declare_config
+from velcro_estimator.run_node import run_node
 from velcro_msgs.action import ExecutePrimitive
 
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -245,22 +244,7 @@ class ForceLoopNode(Node):
 
 def main(args=None) -> None:
     """Run the force loop node."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ForceLoopNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # After Ctrl-C, what the executor raises as rclpy's signal handler shuts the
-        # context down under it (a publish or a wait set on the invalid context).
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(ForceLoopNode, args)
 
 
 if __name__ == '__main__':

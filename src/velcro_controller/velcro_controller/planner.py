@@ -59,7 +59,8 @@ from typing import Optional, Tuple
 import numpy as np
 from velcro_estimator.filter_step import F1, F2, F3  # noqa: F401 (re-exported)
 from velcro_estimator.params import param
-from velcro_estimator.strap_model import Action, peel_increment, PHI, R, THETA, wrap_angle
+from velcro_estimator.strap_model import (
+    Action, peel_increment, PHI, R, right_angle_theta, THETA, wrap_angle)
 
 HALF_PI = 0.5 * math.pi
 
@@ -413,12 +414,12 @@ class HeuristicPlanner:
                 return PlannedStep(Action(0.0, 0.0, 1, -float(cfg.explore_dphi)), (F1, F2),
                                    False, REORIENT)
             # theta is not measured yet: do not reorient on the prior; peel one
-            # step as Algorithm 1 would on the prior's theta (phi - 90 deg; until
+            # step as Algorithm 1 would on the prior's centre theta (phi - 90 deg; until
             # the hinge moves, the filter's mean theta is that prior's, drifted by
             # resampling), then triangulate the hinge again.
             self._phase = EXPLORE
             prior = mean.copy()
-            prior[THETA] = mean[PHI] - HALF_PI
+            prior[THETA] = right_angle_theta(mean[PHI])
             step = self._peel(prior, particles, weights)
             if step.phase == EXPLORE:
                 self._phase = REORIENT

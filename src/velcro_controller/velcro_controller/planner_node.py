@@ -21,10 +21,9 @@ import time
 from typing import Optional
 
 import numpy as np
-import rclpy
 from rclpy.action import ActionClient, ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from velcro_controller import conversions
@@ -33,6 +32,7 @@ from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerC
 from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator.conversions import estimate_from_msg, particles_from_cloud
 from velcro_estimator.ros_params import declare_config
+from velcro_estimator.run_node import run_node
 from velcro_estimator.strap_model import HX, HY, R
 from velcro_msgs.action import ExecutePrimitive, PeelEpisode
 from velcro_msgs.msg import (FilterStep, MotionPrimitive, ParticleCloud, PeelingEstimate,
@@ -384,24 +384,7 @@ class PlannerNode(Node):
 
 def main(args=None) -> None:
     """Run the planner node."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlannerNode()
-        executor = MultiThreadedExecutor(num_threads=4)
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # After Ctrl-C, what the executor raises as rclpy's signal handler shuts the
-        # context down under it (a publish or a wait set on the invalid context).
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(PlannerNode, args, lambda: MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == '__main__':

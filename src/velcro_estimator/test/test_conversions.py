@@ -12,6 +12,7 @@ from velcro_estimator import conversions
 from velcro_estimator.geometry import rpy_matrix
 from velcro_estimator.particle_filter import Estimate
 from velcro_estimator.strap_model import Action, PHI, THETA
+from velcro_estimator.theta_estimator import ThetaFit
 
 
 def particles(seed=0, n=400):
@@ -37,6 +38,20 @@ def test_estimate_round_trip_and_covariance():
     assert back.std[PHI] == pytest.approx(0.05, rel=0.1)
     cov = np.asarray(msg.covariance).reshape(5, 5)
     np.testing.assert_allclose(cov, cov.T)
+    assert not msg.theta_fit_valid and back.theta_fit is None
+
+
+def test_theta_fit_reaches_the_planner():
+    # The planner's exploration schedule reads the fit's existence and curvature:
+    # the planner node must see the same fit the core loop's planner sees.
+    X = particles()
+    fit = ThetaFit(theta=3.0, sigma=0.05, model='track', residual=0.0, kappa=-12.5)
+    est = Estimate(mean=np.mean(X, axis=0), std=np.zeros(5), health_index=0.0, ess=400.0,
+                   num_particles=len(X), diverged=False, reinitialized=False, theta_fit=fit)
+    back = conversions.estimate_from_msg(
+        conversions.fill_estimate(SimpleNamespace(), est, X, seq=2))
+    assert back.theta_fit.theta == 3.0 and back.theta_fit.sigma == 0.05
+    assert back.theta_fit.curvature == -12.5
 
 
 def test_cloud_round_trip():

@@ -8,7 +8,8 @@ import pytest
 
 from velcro_estimator.strap_model import (
     Action, apply_action, CostWeights, expected_beta, HX, HY, path_cost, peel_increment,
-    peel_transition, PHI, potential, R, rotate_transition, THETA, tip_position, wrap_angle)
+    peel_transition, PHI, potential, psi, R, right_angle_theta, rotate_transition, THETA,
+    tip_position, wrap_angle)
 
 
 def _state(hx=0.0, hy=0.0, theta=0.0, phi=math.pi / 2, r=0.1):
@@ -224,3 +225,10 @@ def test_cost_input_validation():
     with pytest.raises(ValueError):
         CostWeights(c1_per_cm=-1.0)
     assert path_cost(np.zeros((1, 5)), 0) == 0.0
+
+
+def test_right_angle_theta_is_psi_zero_and_wrapped():
+    phi = np.array([-3.1, -1.0, 0.0, 1.5, 3.1])
+    theta = right_angle_theta(phi)
+    np.testing.assert_allclose(psi(phi, theta), 0.0, atol=1e-12)
+    assert np.all((theta > -np.pi) & (theta <= np.pi))

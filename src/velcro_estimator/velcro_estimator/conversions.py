@@ -17,6 +17,7 @@ import numpy as np
 
 from velcro_estimator.particle_filter import circular_mean
 from velcro_estimator.strap_model import Action, HX, HY, PHI, R, THETA, wrap_angle
+from velcro_estimator.theta_estimator import ThetaFit, TRACK
 
 STATE_FIELDS = ('hinge_x', 'hinge_y', 'theta', 'phi', 'peeled_length')
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2   # MotionPrimitive.type
@@ -63,19 +64,28 @@ def fill_estimate(msg, estimate, particles: np.ndarray, seq: int, slack: bool = 
     msg.reinitialized = bool(estimate.reinitialized)
     msg.slack = bool(slack)
     msg.initialized = True
+    fit = getattr(estimate, 'theta_fit', None)
+    msg.theta_fit_valid = fit is not None
+    msg.theta_fit = wrap_angle(float(fit.theta)) if fit is not None else 0.0
+    msg.theta_fit_std = float(fit.sigma) if fit is not None else 0.0
+    msg.surface_curvature = float(fit.curvature) if fit is not None else 0.0
     return msg
 
 
 def estimate_from_msg(msg) -> SimpleNamespace:
-    """Return what the planners read from an estimate (mean, std, health index, flags)."""
+    """Return what the planners read from an estimate (mean, std, z, flags, theta fit)."""
     mean = np.array([getattr(msg, name) for name in STATE_FIELDS], dtype=float)
     cov = np.asarray(msg.covariance, dtype=float).reshape(5, 5)
+    fit = None   # the fit's model is not carried: the planner reads theta, sigma, curvature
+    if msg.theta_fit_valid:
+        fit = ThetaFit(theta=float(msg.theta_fit), sigma=float(msg.theta_fit_std), model=TRACK,
+                       residual=0.0, kappa=float(msg.surface_curvature))
     return SimpleNamespace(mean=mean, std=np.sqrt(np.maximum(np.diag(cov), 0.0)),
                            health_index=float(msg.health_index),
                            ess=float(msg.effective_sample_size),
                            num_particles=int(msg.particle_count), diverged=bool(msg.diverged),
                            reinitialized=bool(msg.reinitialized), slack=bool(msg.slack),
-                           seq=int(msg.primitive_seq))
+                           seq=int(msg.primitive_seq), theta_fit=fit)
 
 
 def fill_cloud(msg, particles: np.ndarray, seq: int, make_particle: Callable):

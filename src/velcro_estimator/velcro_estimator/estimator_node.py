@@ -18,8 +18,6 @@ import threading
 
 from geometry_msgs.msg import Pose, PoseArray, WrenchStamped
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
@@ -32,6 +30,7 @@ from velcro_estimator.estimator_core import (
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.particle_filter import FilterConfig, InvalidObservation, ParticleFilter
 from velcro_estimator.ros_params import declare_config
+from velcro_estimator.run_node import run_node
 from velcro_msgs.msg import FilterStep, Particle, ParticleCloud, PeelingEstimate
 
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -161,22 +160,7 @@ class EstimatorNode(Node):
 
 def main(args=None) -> None:
     """Run the estimator node."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = EstimatorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # After Ctrl-C, what the executor raises as rclpy's signal handler shuts the
-        # context down under it (a publish or a wait set on the invalid context).
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(EstimatorNode, args)
 
 
 if __name__ == '__main__':

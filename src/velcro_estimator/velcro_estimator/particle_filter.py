@@ -50,8 +50,8 @@ from velcro_estimator import params
 from velcro_estimator.hinge_track import HingeTrack, HingeTrackConfig, triangulate_rotation
 from velcro_estimator.params import param
 from velcro_estimator.strap_model import (
-    _DEGENERATE_EPS, Action, HX, HY, PEELING, PHI, R, STATE_DIM, THETA, tip_position,
-    wrap_angle)
+    _DEGENERATE_EPS, Action, HX, HY, PEELING, PHI, R, right_angle_theta, STATE_DIM, THETA,
+    tip_position, wrap_angle)
 from velcro_estimator.theta_estimator import ThetaEstimator, ThetaFit, ThetaFitConfig, TRACK
 
 RESAMPLING_METHODS = ('systematic', 'stratified', 'multinomial')
@@ -573,7 +573,7 @@ class ParticleFilter:
         X[:, HX] = tip[0] - r * np.cos(phi)
         X[:, HY] = tip[1] - r * np.sin(phi)
         hw = cfg.prior_psi_halfwidth
-        X[:, THETA] = wrap_angle(phi - 0.5 * math.pi + rng.uniform(-hw, hw, n))
+        X[:, THETA] = wrap_angle(right_angle_theta(phi) + rng.uniform(-hw, hw, n))
         self._X = X
         self._theta_estimator.reset()
         self._track.reset()

@@ -223,6 +223,11 @@ def psi(phi, theta):
                       - 0.5 * np.pi)
 
 
+def right_angle_theta(phi):
+    """Return the theta with the peeled part at the right angle (psi = 0): the prior's centre."""
+    return wrap_angle(np.asarray(phi, dtype=float) - 0.5 * np.pi)
+
+
 def potential(phi, theta):
     """
     Potential U = 1 + (phi - theta - pi/2)^2 of eq. (8).

@@ -28,3 +28,11 @@ bool diverged        # the last update's weights all vanished (no particle expla
 bool reinitialized   # particles were re-drawn around the last good estimate in this update
 bool slack           # the measured tension was below the tautness threshold (no beta update)
 bool initialized     # false until the filter has seen its first valid observation
+
+# The auxiliary theta estimator's last fit (Sec. III-C; by default the smoother of the
+# triangulated hinge track). The planner explores until one exists, and sooner on a
+# curved surface.
+bool theta_fit_valid            # false until a fit exists (the fields below are then 0)
+float64 theta_fit               # [rad] the fit's theta at the hinge
+float64 theta_fit_std           # [rad] its standard deviation
+float64 surface_curvature       # [1/m] signed d theta / d s at the hinge (0 for a line)

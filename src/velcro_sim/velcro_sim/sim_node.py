@@ -21,14 +21,13 @@ from typing import List
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from geometry_msgs.msg import Point, WrenchStamped
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.ros_params import declare_config
+from velcro_estimator.run_node import run_node
 from velcro_msgs.msg import StrapState
 from velcro_sim.sim_world import select_scenario, SimNodeConfig, SimWorld
 from visualization_msgs.msg import Marker, MarkerArray
@@ -179,22 +178,7 @@ class SimNode(Node):
 
 def main(args=None) -> None:
     """Run the ``velcro_sim`` node."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # After Ctrl-C, what the executor raises as rclpy's signal handler shuts the
-        # context down under it (a publish or a wait set on the invalid context).
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimNode, args)
 
 
 if __name__ == '__main__':
