@@ -392,6 +392,25 @@ def test_a_strap_that_lets_go_as_the_peel_stops_is_detached():
     assert out.result.success and out.result.detached
 
 
+def test_a_strap_that_comes_off_during_a_rotation_is_detached():
+    # The strap's last centimetre can peel in a rotation (the tension relaxing from the
+    # peel force while the peel angle turns): a rotation that ends slack after it held
+    # the strap taut pulls out once, and with nothing found the strap is off.
+    rig = Rig()
+    _pretension(rig)
+    rig.step()
+    goal = Goal(NON_PEELING, delta_phi=math.radians(30.0), hinge=tuple(rig.strap.hinge))
+    assert rig.loop.start(goal, rig.t) is None
+    for _ in range(100):                 # 0.2 s of the rotation on the attached strap
+        assert rig.step().result is None
+    rig.strap.r = 10.0
+    for _ in range(20000):
+        result = rig.step().result
+        if result is not None:
+            break
+    assert result.success and result.detached and not result.taut
+
+
 def test_a_peel_that_begins_slack_and_finds_no_tension_is_not_detached():
     # A rotation about a wrong hinge can leave the tip centimetres inside the strap's
     # reach: a 1 cm peel and the 2 cm pull-out after it then find no tension, yet the

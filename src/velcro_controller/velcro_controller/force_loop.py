@@ -32,8 +32,9 @@ limited in velocity and acceleration.
 
 States: idle (hold), tare (average wrench samples -> bias), pretension
 (pull along alpha until the tension reaches the target), execute, retension
-(after a peel ending slack: pull out along the last strap direction; no
-tension -> detached if the strap was held taut during the peel, else slack),
+(after a peel, or a rotation that held the strap taut, ending slack: pull out
+along the last strap direction; no tension -> detached if the strap was held
+taut during the primitive, else slack),
 relieve (after a force-limit stop).  Faults: invalid samples are dropped and
 counted; stale input holds and aborts ('stale_input'; a cycle that itself ran
 late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
@@ -329,7 +330,7 @@ class ForceLoop:
         self._direction: Optional[np.ndarray] = None
         self._cycles = 0
         self._taut_cycles = 0
-        self._held_taut = False            # taut for a lag in this peel: evidence for 'detached'
+        self._held_taut = False            # taut for a lag in this primitive ('detached' evidence)
         self._executed = 1.0
         self._max_tension = 0.0
         self._travel = 0.0
@@ -709,11 +710,16 @@ class ForceLoop:
                 # within the hold is letting go (the end of the strap peeled off).
                 return self._start_retension(q, out, tension)
             if (self._settled() and held) or t > self._traj.duration + cfg.settle_timeout:
+                if goal.type == NON_PEELING and tension <= cfg.tension_threshold \
+                        and self._held_taut:
+                    # Slack after it held the strap: its end may have peeled off in the
+                    # turn (the peel angle changes under the relaxing tension).
+                    return self._start_retension(q, out, tension)
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
 
     def _start_retension(self, q: np.ndarray, out: np.ndarray, tension: float) -> CycleOutput:
-        """After a peel that ended slack: pull out along the strap to find it, or 'detached'."""
+        """After a peel or rotation that ended slack: pull out along the strap, or 'detached'."""
         cfg = self.config
         if cfg.retension_travel <= 0.0:
             return CycleOutput(q, self._finish(True, '', detached=self._held_taut), None)
