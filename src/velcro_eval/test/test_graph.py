@@ -54,6 +54,9 @@ def check_sane(result: dict, max_tension: float = 30.0) -> None:
     assert result['estimates_finite'] and result['estimate_angles_wrapped']
     low, high = result['peeled_range_m']
     assert 0.005 <= low <= high <= 0.8
+    # The auxiliary theta fit reaches the planner over DDS (its blind phase and its
+    # exploration spacing read it), once the hinge track has two hinges.
+    assert 0 < result['estimates_with_theta_fit'] < result['estimates']
 
 
 @pytest.mark.parametrize('name, offset', [('short_flat', 0), ('short_arc', 1)])

@@ -185,18 +185,21 @@ class Monitor:
         return out
 
     def _estimate_checks(self) -> Dict[str, Any]:
-        """Summarize the published estimates: count, all finite, peeled-length range."""
+        """Summarize the published estimates: count, finite, peeled-length range, theta fits."""
         with self.lock:
             estimates = list(self.estimates)
         values = np.array([[e.hinge_x, e.hinge_y, e.theta, e.phi, e.peeled_length]
-                           + list(e.covariance) for e in estimates]).reshape(-1, 30)
+                           + list(e.covariance)
+                           + [e.theta_fit, e.theta_fit_std, e.surface_curvature]
+                           for e in estimates]).reshape(-1, 33)
         angles = values[:, 2:4]
         return {'estimates': len(estimates),
                 'estimates_finite': bool(np.all(np.isfinite(values))),
                 'estimate_angles_wrapped': bool(np.all((angles > -math.pi)
                                                        & (angles <= math.pi))),
                 'peeled_range_m': [float(values[:, 4].min()), float(values[:, 4].max())]
-                if len(values) else None}
+                if len(values) else None,
+                'estimates_with_theta_fit': sum(bool(e.theta_fit_valid) for e in estimates)}
 
     def trace(self) -> List[Dict[str, Any]]:
         """Return every estimate (with the primitive it reflects) and the truth at its arrival."""
@@ -332,7 +335,8 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'method': args.method, 'startup_s': t_start - wall0,
         'sim_integrated_cost': metrics.get('sim_integrated_cost'),
         **{k: metrics[k] for k in ('estimates', 'estimates_finite', 'estimate_angles_wrapped',
-                                   'peeled_range_m', 'truth_readers')},
+                                   'peeled_range_m', 'estimates_with_theta_fit',
+                                   'truth_readers')},
     }
     if args.plot:
         _plot(monitor, args.plot)
