@@ -16,10 +16,10 @@ def run_node(make_node: Callable[[], 'rclpy.node.Node'], args=None,
     node = None
     try:
         node = make_node()
-        executor = make_executor() if make_executor is not None else None
-        if executor is None:
+        if make_executor is None:
             rclpy.spin(node)
         else:
+            executor = make_executor()
             executor.add_node(node)
             executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
