@@ -411,6 +411,32 @@ def test_a_strap_that_comes_off_during_a_rotation_is_detached():
     assert result.success and result.detached and not result.taut
 
 
+def test_a_slack_search_in_a_rotation_pulls_along_the_turning_strap():
+    # A strap that goes slack as a rotation starts (here: 10 cm of slack, more than the
+    # search reaches) is searched for along where it now is: the last measured
+    # direction turned with the tip about the hinge. The tip then stays on the ray
+    # at the commanded angle; a direction frozen at the start pulls 60 deg off it.
+    rig = Rig()
+    _pretension(rig)
+    hinge = rig.strap.hinge
+    rig.step()
+    start = rig.arm.tip_plane(rig.q) - hinge
+    goal = Goal(NON_PEELING, delta_phi=math.radians(60.0), hinge=tuple(hinge))
+    assert rig.loop.start(goal, rig.t) is None
+    for _ in range(50):                  # taut at the start: the direction is measured
+        assert rig.step().result is None
+    rig.strap.tension_at = lambda tip, r: EA / r * max(
+        0.0, float(np.hypot(tip[0] - r, tip[1])) - r - 0.1)
+    for _ in range(20000):
+        result = rig.step().result
+        if result is not None:
+            break
+    end = result.tip[:2] - hinge
+    turned = math.atan2(end[1], end[0]) - math.atan2(start[1], start[0])
+    assert abs(math.degrees(turned) - 60.0) < 1.0
+    assert np.linalg.norm(end) > np.linalg.norm(start) + 0.02      # it searched outwards
+
+
 def test_a_peel_that_begins_slack_and_finds_no_tension_is_not_detached():
     # A rotation about a wrong hinge can leave the tip centimetres inside the strap's
     # reach: a 1 cm peel and the 2 cm pull-out after it then find no tension, yet the

@@ -211,6 +211,7 @@ class Result:
     max_tension: float = 0.0
     taut_fraction: float = 0.0
     executed: float = 1.0       # fraction of a peel's distance done before a force-limit stop
+    cycles: int = 0             # control cycles of the primitive (taut_fraction's denominator)
 
 
 @dataclass
@@ -347,6 +348,8 @@ class ForceLoop:
         self._slack_since: Optional[float] = None
         self._taut_since: Optional[float] = None
         self._last_good_direction: Optional[np.ndarray] = None
+        self._bearing: Optional[float] = None     # of the nominal tip about the hinge
+        self._hinge = np.zeros(2)
         self._clock = 0.0
 
     def start(self, goal: Goal, now: float, tare: bool = True) -> Optional[Result]:
@@ -380,7 +383,8 @@ class ForceLoop:
         tip = self.arm.tip_plane(q)
         self._start_tip = tip
         # k = EA / r of a stuck peel (no hinge given: the stiffest strap).
-        radius = float(np.linalg.norm(tip - np.asarray(goal.hinge)))
+        self._hinge = np.asarray(goal.hinge, dtype=float)
+        radius = float(np.linalg.norm(tip - self._hinge))
         self._peel_radius = radius if 0.01 <= radius <= 2.0 else \
             max(self.arm.geometry.initial_peeled, 0.01)
         try:
@@ -464,7 +468,7 @@ class ForceLoop:
                       torque, beta, tension, tension > self.config.tension_threshold,
                       self._max_tension,
                       self._taut_cycles / self._cycles if self._cycles else 0.0,
-                      self._executed)
+                      self._executed, self._cycles)
 
     def _finish(self, success: bool, reason: str, detached: bool = False) -> Result:
         result = self._result(success, reason, detached)
@@ -503,23 +507,34 @@ class ForceLoop:
 
         The regulation offset (millimetres) moves along this direction, so its
         noise would shake the command; the strap turns slowly, so a low cutoff
-        (``direction_cutoff``) costs no tracking.
+        (``direction_cutoff``) costs no tracking.  In a rotation the direction
+        is first turned with the nominal tip ``tip`` about the hinge (the strap
+        turns with it), so it neither lags the turn nor freezes while the strap
+        is slack: a slack search then pulls along where the strap now is.
         """
+        last = self._last_good_direction
+        goal = self._goal
+        if goal is not None and goal.type == NON_PEELING:
+            d = tip - self._hinge
+            bearing = math.atan2(d[1], d[0])
+            if last is not None and self._bearing is not None:
+                c, s = math.cos(bearing - self._bearing), math.sin(bearing - self._bearing)
+                last = np.array([c * last[0] - s * last[1], s * last[0] + c * last[1]])
+            self._bearing = bearing
         if force is not None and tension > self.config.tension_threshold:
             measured = -force / tension
-            last = self._last_good_direction
             if last is None:
-                self._last_good_direction = measured
+                last = measured
             else:
                 a = 1.0 - math.exp(-2.0 * math.pi * self.config.direction_cutoff
                                    * self.config.dt)
                 blended = last + a * (measured - last)
-                self._last_good_direction = blended / max(np.linalg.norm(blended), 1e-12)
-        if self._last_good_direction is not None:
-            return self._last_good_direction
-        goal = self._goal
+                last = blended / max(np.linalg.norm(blended), 1e-12)
+        self._last_good_direction = last
+        if last is not None:
+            return last
         if goal is not None and goal.type == NON_PEELING:
-            d = tip - np.asarray(goal.hinge)
+            d = tip - self._hinge
             return d / max(np.linalg.norm(d), 1e-9)
         alpha = goal.alpha if goal is not None else math.pi / 2
         return np.array([math.cos(alpha), math.sin(alpha)])
@@ -567,7 +582,9 @@ class ForceLoop:
             else cfg.max_tension
         if self.state != RELIEVING and tension > limit:
             self._pending = Result(False, FORCE_LIMIT)
-            toward = -self._out_direction(force, tension, self._start_tip)
+            # Toward the hinge along the measured force itself (at this tension its
+            # direction is exact; the low-passed one lags a turn).
+            toward = force / tension
             tip_now = self.arm.tip_plane(self._q_cmd)
             goal = self._goal
             if goal is not None and goal.type == PEELING and self.state == EXECUTING:
@@ -649,7 +666,7 @@ class ForceLoop:
         out = self._out_direction(force, tension, nominal)
         # Gain schedule on k = EA / r, r the nominal distance to the hinge.
         if goal.type == NON_PEELING:
-            radius = max(float(np.linalg.norm(nominal - np.asarray(goal.hinge))), 0.01)
+            radius = max(float(np.linalg.norm(nominal - self._hinge)), 0.01)
         else:
             radius = max(self.arm.geometry.initial_peeled, 0.01)
         gain = cfg.regulation_bandwidth * radius / cfg.strap_ea

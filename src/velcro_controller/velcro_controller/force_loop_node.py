@@ -64,6 +64,7 @@ class ForceLoopNode(Node):
         self.wrench = None
         self.joints = None
         self.active = None            # (goal_handle, Future of the Result) while running
+        self._started = 0.0           # when the running primitive started [s]
         self.feedback_time = 0.0
         self.bias_published = False
         self.command_pub = self.create_publisher(
@@ -167,7 +168,8 @@ class ForceLoopNode(Node):
                                        self.geometry.tool_frame)
             if not self.loop.has_fresh_input(self._now()):
                 await self._first_input()
-            early = self.loop.start(goal, self._now(), tare=tare)
+            self._started = self._now()
+            early = self.loop.start(goal, self._started, tare=tare)
             if early is not None:
                 return self._finish(goal_handle, early)
             return self._finish(goal_handle, await done)
@@ -230,7 +232,8 @@ class ForceLoopNode(Node):
         report = (f'primitive type {goal_handle.request.primitive.type} ended: '
                   f'{result.reason or ("detached" if result.detached else "ok")}, tension '
                   f'{result.tension:.2f} N (max {result.max_tension:.2f}), taut '
-                  f'{100 * result.taut_fraction:.1f} % of cycles')
+                  f'{100 * result.taut_fraction:.1f} % of {result.cycles} cycles in '
+                  f'{self._now() - self._started:.3f} s')
         if result.success:
             self.get_logger().info(report)
         else:
