@@ -104,6 +104,10 @@ class Rig:
         # A first sample so the loop has fresh input.
         self.step()
         assert self.loop.start(goal, self.t, tare=tare) is None
+        return self.finish(max_cycles, **kw)
+
+    def finish(self, max_cycles=20000, **kw):
+        # Step the running primitive to its result.
         for _ in range(max_cycles):
             out = self.step(**kw)
             if out.result is not None:
@@ -363,10 +367,7 @@ def test_a_strap_that_comes_off_during_a_peel_is_detached():
     for _ in range(25):                  # 50 ms of pulling on the attached strap
         assert rig.step().result is None
     rig.strap.r = 10.0                   # the strap came off: nothing pulls any more
-    for _ in range(20000):
-        result = rig.step().result
-        if result is not None:
-            break
+    result = rig.finish()
     assert result.success and result.detached and not result.taut
 
 
@@ -404,10 +405,7 @@ def test_a_strap_that_comes_off_during_a_rotation_is_detached():
     for _ in range(100):                 # 0.2 s of the rotation on the attached strap
         assert rig.step().result is None
     rig.strap.r = 10.0
-    for _ in range(20000):
-        result = rig.step().result
-        if result is not None:
-            break
+    result = rig.finish()
     assert result.success and result.detached and not result.taut
 
 
@@ -427,10 +425,7 @@ def test_a_slack_search_in_a_rotation_pulls_along_the_turning_strap():
         assert rig.step().result is None
     rig.strap.tension_at = lambda tip, r: EA / r * max(
         0.0, float(np.hypot(tip[0] - r, tip[1])) - r - 0.1)
-    for _ in range(20000):
-        result = rig.step().result
-        if result is not None:
-            break
+    result = rig.finish()
     end = result.tip[:2] - hinge
     turned = math.atan2(end[1], end[0]) - math.atan2(start[1], start[0])
     assert abs(math.degrees(turned) - 60.0) < 1.0

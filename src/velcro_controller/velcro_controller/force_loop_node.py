@@ -64,7 +64,7 @@ class ForceLoopNode(Node):
         self.wrench = None
         self.joints = None
         self.active = None            # (goal_handle, Future of the Result) while running
-        self._started = 0.0           # when the running primitive started [s]
+        self._started = 0.0           # when the running goal arrived [s]
         self.feedback_time = 0.0
         self.bias_published = False
         self.command_pub = self.create_publisher(
@@ -155,6 +155,7 @@ class ForceLoopNode(Node):
 
     async def _execute(self, goal_handle) -> ExecutePrimitive.Result:
         goal = goal_from_msg(goal_handle.request)
+        self._started = self._now()
         done = Future()
         self.active = (goal_handle, done)
         try:
@@ -168,8 +169,7 @@ class ForceLoopNode(Node):
                                        self.geometry.tool_frame)
             if not self.loop.has_fresh_input(self._now()):
                 await self._first_input()
-            self._started = self._now()
-            early = self.loop.start(goal, self._started, tare=tare)
+            early = self.loop.start(goal, self._now(), tare=tare)
             if early is not None:
                 return self._finish(goal_handle, early)
             return self._finish(goal_handle, await done)
