@@ -154,8 +154,12 @@ def test_command_moves_within_velocity_limits_and_bad_commands_are_ignored(probe
     velocities = np.array([m.velocity for m in msgs])
     assert np.all(np.abs(velocities) <= limit * (1 + 1e-9))
     assert np.abs(velocities[:, WRIST_3]).max() == pytest.approx(limit[WRIST_3], rel=1e-9)
+    # The best-effort probe (queue of 5) drops messages when it falls behind, so a step between
+    # two received messages can span several ticks.  The ticks after the earlier stamp
+    # integrate at most that stamps' interval plus one max_dt (10 ms, the first of them).
     steps = np.abs(np.diff(positions, axis=0))
-    assert np.all(steps <= limit * 0.01 * (1 + 1e-9))            # max_dt = 10 ms per tick
+    intervals = np.diff([_stamp(m) for m in msgs])
+    assert np.all(steps <= limit * (intervals[:, None] + 0.01) * (1 + 1e-9))
     # The move took at least 0.5 rad / 1.6 rad/s of sim time (in stamps: wall time).
     moving = np.flatnonzero(np.abs(positions[:, WRIST_3] - q0[WRIST_3]) > 1e-9)
     assert _stamp(msgs[-1]) - _stamp(msgs[moving[0]]) >= 0.5 / limit[WRIST_3] * 0.99
