@@ -222,6 +222,7 @@ class ForceLoopNode(Node):
         msg.beta, msg.tension, msg.taut = float(result.beta), float(result.tension), result.taut
         msg.max_tension = float(result.max_tension)
         msg.taut_fraction = float(result.taut_fraction)
+        msg.cycles = int(result.cycles)
         msg.executed = float(result.executed)
         if result.reason == 'canceled':
             goal_handle.canceled()

@@ -108,6 +108,7 @@ class PlannerNode(Node):
         self.busy = False
         self.seq = 0
         self.timing = {}         # where an episode's wall time went [s], logged at its end
+        self.rotation_cycles = [0, 0]   # an episode's rotations: taut and all control cycles
         self.step_pub = self.create_publisher(FilterStep, '/velcro/filter_step', RELIABLE)
         self.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED,
                                  callback_group=group)
@@ -174,6 +175,7 @@ class PlannerNode(Node):
         goal = goal_handle.request
         result = PeelEpisode.Result()
         self.timing = {}
+        self.rotation_cycles = [0, 0]
         start = time.monotonic()
         try:
             self._run(goal_handle, goal, result)
@@ -181,6 +183,8 @@ class PlannerNode(Node):
             result.success, result.failure_reason = False, str(err)
         finally:
             self.busy = False
+        taut, cycles = self.rotation_cycles
+        result.rotation_taut_fraction = taut / cycles if cycles else 1.0
         if not self.context.ok():
             return result                 # shutting down: no goal state to report to
         if result.failure_reason == 'canceled':
@@ -341,7 +345,11 @@ class PlannerNode(Node):
         if canceled:
             raise EpisodeAborted('canceled')
         self._spent(PRIMITIVE_NAMES.get(goal_msg.primitive.type, 'primitive'), since)
-        return conversions.outcome_from_result(result_future.result().result)
+        primitive = result_future.result().result
+        if goal_msg.primitive.type == MotionPrimitive.NON_PEELING:
+            self.rotation_cycles[0] += round(primitive.taut_fraction * primitive.cycles)
+            self.rotation_cycles[1] += primitive.cycles
+        return conversions.outcome_from_result(primitive)
 
     def _filter_step(self, plan) -> Belief:
         """Publish a FilterStep (INITIALIZE when ``plan`` is None) and wait for its estimate."""

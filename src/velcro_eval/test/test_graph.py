@@ -57,6 +57,7 @@ def check_sane(result: dict, max_tension: float = 30.0) -> None:
     # The auxiliary theta fit reaches the planner over DDS (its blind phase and its
     # exploration spacing read it), once the hinge track has two hinges.
     assert 0 < result['estimates_with_theta_fit'] < result['estimates']
+    assert 0.0 <= result['rotation_taut_fraction'] <= 1.0
 
 
 @pytest.mark.parametrize('name, offset', [('short_flat', 0), ('short_arc', 1)])
@@ -71,6 +72,9 @@ def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset):
     # Only the demo's monitor reads the ground truth.
     assert result['truth_readers'] == ['velcro_demo']
     check_sane(result)
+    # Rotations taut in >= 90 % of their control cycles (issue 6 targets 99 %, met in about
+    # half of the paper's configurations; a run whose filter lost the hinge had 56 %).
+    assert result['rotation_taut_fraction'] >= 0.9
     # The true E of eq. (9) for 20 cm peeled: Full-Obs costs about 20.
     assert 15.0 < result['cost'] < 60.0
     assert result['max_tension_n'] < 30.0

@@ -332,6 +332,7 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'peeling_steps': int(episode.peeling_steps),
         'non_peeling_steps': int(episode.non_peeling_steps),
         'force_limit_stops': int(episode.force_limit_stops),
+        'rotation_taut_fraction': float(episode.rotation_taut_fraction),
         'method': args.method, 'startup_s': t_start - wall0,
         'sim_integrated_cost': metrics.get('sim_integrated_cost'),
         **{k: metrics[k] for k in ('estimates', 'estimates_finite', 'estimate_angles_wrapped',
@@ -389,7 +390,8 @@ def main(argv: Optional[List[str]] = None) -> int:
           f"E={out['cost']:.1f} steps={out['steps']} wall={out['wall_s']:.1f} s "
           f"hinge RMSE={_fmt(out['hinge_rmse_m'], 100, 'cm')} "
           f"theta RMSE={_fmt(out['theta_rmse_deg'], 1, 'deg')} "
-          f"max tension={_fmt(out['max_tension_n'], 1, 'N')}", flush=True)
+          f"max tension={_fmt(out['max_tension_n'], 1, 'N')} "
+          f"rotations taut={100 * out['rotation_taut_fraction']:.1f} %", flush=True)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(out, indent=2) + '\n', encoding='utf-8')
