@@ -156,7 +156,7 @@ def test_command_moves_within_velocity_limits_and_bad_commands_are_ignored(probe
     assert np.abs(velocities[:, WRIST_3]).max() == pytest.approx(limit[WRIST_3], rel=1e-9)
     # The best-effort probe (queue of 5) drops messages when it falls behind, so a step between
     # two received messages can span several ticks.  The ticks after the earlier stamp
-    # integrate at most that stamps' interval plus one max_dt (10 ms, the first of them).
+    # integrate at most the stamps' interval plus one max_dt (10 ms, the first of them).
     steps = np.abs(np.diff(positions, axis=0))
     intervals = np.diff([_stamp(m) for m in msgs])
     assert np.all(steps <= limit * (intervals[:, None] + 0.01) * (1 + 1e-9))
