@@ -55,6 +55,7 @@ from velcro_controller.ik import IKSolver
 from velcro_controller.peeling_loop import FORCE_LIMIT
 from velcro_controller.tip_trajectory import PathLimits, TipTrajectory
 from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
+from velcro_estimator.hinge_track import rotate_planar
 from velcro_estimator.params import check_ranges, param
 
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2
@@ -518,8 +519,7 @@ class ForceLoop:
             d = tip - self._hinge
             bearing = math.atan2(d[1], d[0])
             if last is not None and self._bearing is not None:
-                c, s = math.cos(bearing - self._bearing), math.sin(bearing - self._bearing)
-                last = np.array([c * last[0] - s * last[1], s * last[0] + c * last[1]])
+                last = rotate_planar(last, bearing - self._bearing)
             self._bearing = bearing
         if force is not None and tension > self.config.tension_threshold:
             measured = -force / tension

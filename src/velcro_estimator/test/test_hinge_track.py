@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
-from velcro_estimator.hinge_track import HingeTrack, HingeTrackConfig, triangulate_rotation
+from velcro_estimator.hinge_track import (HingeTrack, HingeTrackConfig, rotate_planar,
+                                          signed_angle, triangulate_rotation)
 from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
 from velcro_estimator.strap_model import (
     Action, expected_beta, HX, HY, PHI as PHI_COLUMN, R, rotate_transition, tip_position,
@@ -272,3 +273,14 @@ def test_filter_step_rotates_by_the_executed_angle():
     turned = wrap_angle(pf.particles[:, PHI_COLUMN] - before)
     # process noise: process_phi_per_rad x |dphi| per particle, well under 1.5 deg.
     assert abs(math.degrees(np.median(turned) - executed)) < 1.5
+
+
+def test_rotate_planar_turns_counter_clockwise_and_keeps_the_shape():
+    np.testing.assert_allclose(rotate_planar([1.0, 0.0], math.pi / 2), [0.0, 1.0], atol=1e-15)
+    rng = np.random.default_rng(3)
+    vectors = rng.normal(size=(4, 2))
+    turned = rotate_planar(vectors, 0.7)
+    assert turned.shape == (4, 2)
+    np.testing.assert_allclose(np.linalg.norm(turned, axis=1), np.linalg.norm(vectors, axis=1))
+    for v, w in zip(vectors, turned):
+        assert signed_angle(v, w) == pytest.approx(0.7)

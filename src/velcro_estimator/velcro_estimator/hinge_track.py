@@ -56,6 +56,13 @@ def signed_angle(a, b) -> float:
     return math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
 
 
+def rotate_planar(vectors, angle: float) -> np.ndarray:
+    """Return the plane vectors ``vectors`` (..., 2) turned counter-clockwise by ``angle``."""
+    v = np.asarray(vectors, dtype=float)
+    c, s = math.cos(angle), math.sin(angle)
+    return np.stack((c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]), axis=-1)
+
+
 def rotation_from_path(path, tip_before, tip_after, dphi: float, sigma: float,
                        min_span: float = math.radians(5.0)) -> Optional[Tuple[float, float]]:
     """

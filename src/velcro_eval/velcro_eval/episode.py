@@ -38,7 +38,7 @@ from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
 from velcro_estimator.estimator_core import EstimatorNodeConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
-from velcro_estimator.hinge_track import executed_rotation, signed_angle
+from velcro_estimator.hinge_track import executed_rotation, rotate_planar, signed_angle
 from velcro_estimator.strap_model import CostWeights, HX, HY, PHI, R, THETA, wrap_angle
 
 METHODS = ('full_obs', 'pf_heuristic')
@@ -399,9 +399,7 @@ def rotation_about(tip, centre, hinge, dphi: float) -> float:
     The tautness loop keeps the strap taut, so the tip ends on the ray from the
     true hinge through the nominal end point centre + Rot(dphi) (tip - centre).
     """
-    cos, sin = math.cos(dphi), math.sin(dphi)
-    v = tip - centre
-    end = centre + np.array([cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]])
+    end = centre + rotate_planar(tip - centre, dphi)
     return signed_angle(tip - hinge, end - hinge)
 
 

@@ -23,6 +23,7 @@ import math
 from typing import Tuple
 
 import numpy as np
+from velcro_estimator.hinge_track import rotate_planar
 from velcro_estimator.strap_model import wrap_angle
 
 #: Reach of the UR5's tip with the default tool orientation (pointing down) in the
@@ -68,8 +69,7 @@ def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: fl
     best = (-math.inf, 0.0, 0.0, 0.0)
     inner, outer = ring
     for yaw in np.radians(np.arange(0.0, 360.0, 5.0)):
-        c, s = math.cos(yaw), math.sin(yaw)
-        rotated = pts @ np.array([[c, s], [-s, c]])
+        rotated = rotate_planar(pts, yaw)
         for rho in np.arange(0.30, 0.75, 0.01):
             for shift in np.arange(-0.2, 0.201, 0.02):
                 x = rotated[:, 0] + shift
@@ -79,9 +79,8 @@ def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: fl
                 if margin > best[0]:
                     best = (margin, float(yaw), float(rho), float(shift))
     margin, yaw, rho, shift = best
-    c, s = math.cos(yaw), math.sin(yaw)
     # base = origin + Rz(yaw) @ plane: the plane point `centre` lands at (shift, rho).
-    origin_xy = np.array([shift, rho]) - np.array([[c, -s], [s, c]]) @ centre
+    origin_xy = np.array([shift, rho]) - rotate_planar(centre, yaw)
     yaw = wrap_angle(yaw)
     return ((float(origin_xy[0]), float(origin_xy[1]), float(height)), (0.0, 0.0, yaw),
             margin)
