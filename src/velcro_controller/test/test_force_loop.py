@@ -60,10 +60,15 @@ class Strap:
 
 
 class Rig:
-    """The loop, the strap and a perfect arm with ``delay`` cycles of latency."""
+    """
+    The loop, the strap and a perfect arm with ``delay`` cycles of latency.
 
-    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0, ea=EA):
+    ``period``: wall time between cycles in control periods (> 1: a starved loop).
+    """
+
+    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0, ea=EA, period=1.0):
         self.lag = lag          # s: first-order lag of the joints after the delay
+        self.period = period
         self.arm = ArmModel(GeometryConfig())
         self.config = config or ForceLoopConfig(strap_ea=ea)
         self.loop = ForceLoop(self.config, self.arm)
@@ -85,7 +90,7 @@ class Rig:
         return rotation.T @ self.arm.plane.vector_to_base(f_plane) + BIAS
 
     def step(self, wrench=True, joints=True, bad=None):
-        self.t += self.config.dt
+        self.t += self.config.dt * self.period
         w = WrenchSample(self.t, 'tool0', self.wrench()) if wrench else None
         j = JointSample(self.t, self.arm.geometry.joints, self.q) if joints else None
         if bad == 'wrench':
@@ -96,7 +101,8 @@ class Rig:
             self.commands.append(out.q_command.copy())
             self.queue.append(out.q_command.copy())
             target = self.queue.popleft()
-            blend = 1.0 if self.lag <= 0.0 else 1.0 - math.exp(-self.config.dt / self.lag)
+            blend = 1.0 if self.lag <= 0.0 else \
+                1.0 - math.exp(-self.config.dt * self.period / self.lag)
             self.q = self.q + blend * (target - self.q)
         return out
 
@@ -144,6 +150,27 @@ def test_rotation_about_a_wrong_hinge_stays_taut_without_peeling(delay, offset):
     assert result.max_tension < 0.8 * GW / 2.0 + 1.0
     phi = math.atan2(result.tip[1] - rig.strap.hinge[1], result.tip[0] - rig.strap.hinge[0])
     assert abs(math.degrees(phi) - 45.0) < 6.0   # the 1 cm hinge error turns phi too
+
+
+@pytest.mark.parametrize('period', [2.0, 3.0])
+def test_a_starved_loop_rotates_slower_and_stays_taut(period):
+    """
+    Cycles that come 2-3 periods apart (a loaded CPU) slow the rotation down with them.
+
+    The rotation's trajectory runs on the loop's clock like its regulation, so
+    it cannot outrun the regulation it relies on.
+    """
+    rig = Rig(period=period, lag=0.01)
+    _pretension(rig)
+    r0 = rig.strap.r
+    hinge = rig.strap.hinge + np.array([0.01, 0.0])
+    start = rig.t
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-45.0), hinge=tuple(hinge)))
+    assert result.success, result.reason
+    assert result.taut_fraction >= 0.99
+    assert rig.strap.r - r0 <= 0.002
+    # At least period x the time at full rate (0.785 rad at rotation_rate 0.5 rad/s).
+    assert rig.t - start >= period * math.radians(45.0) / rig.config.rotation_rate
 
 
 @pytest.mark.parametrize('stiff_r', [0.05, 0.55])

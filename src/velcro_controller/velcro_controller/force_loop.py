@@ -28,7 +28,10 @@ peel force of the previous peel; during a peel the correction only pulls out
 (tension rises to the peel force by itself).
 The tip goes through the warm-started IK (:mod:`velcro_controller.ik`, tool
 orientation held from the pretension's start) and the joint command is
-limited in velocity and acceleration.
+limited in velocity and acceleration.  The trajectories, the integrators and
+the joint limits all advance one control period per cycle: a loop starved of
+CPU (cycles coming late) moves slower in wall time, never ahead of its own
+regulation (a rotation on wall time outran it: slack half the time).
 
 States: idle (hold), tare (average wrench samples -> bias), pretension
 (pull along alpha until the tension reaches the target), execute, retension
@@ -658,10 +661,13 @@ class ForceLoop:
             # at the start point, or it would peel as the peel angle changes.
             if tension <= cfg.target_tension + cfg.relax_tolerance or t > cfg.relax_timeout:
                 self._relaxing = False
-                self._t0 = now
-            t = 0.0                        # the rotation's clock starts after the relaxation
         if goal.type == PEELING:
             t = self._peel_clock(tension)
+        elif self._relaxing:
+            t = 0.0                        # the rotation's clock starts after the relaxation
+        else:
+            t = self._clock
+            self._clock += cfg.dt
         nominal, progress = self._traj.at(t)
         out = self._out_direction(force, tension, nominal)
         # Gain schedule on k = EA / r, r the nominal distance to the hinge.
