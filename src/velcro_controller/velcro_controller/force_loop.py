@@ -31,7 +31,7 @@ orientation held from the pretension's start) and the joint command is
 limited in velocity and acceleration.  The trajectories, the integrators and
 the joint limits all advance one control period per cycle: a loop starved of
 CPU (cycles coming late) moves slower in wall time, never ahead of its own
-regulation (a rotation on wall time outran it: slack half the time).
+regulation.
 
 States: idle (hold), tare (average wrench samples -> bias), pretension
 (pull along alpha until the tension reaches the target), execute, retension

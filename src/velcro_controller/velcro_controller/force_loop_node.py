@@ -8,10 +8,13 @@ Subscribes ``/force_torque_sensor_broadcaster/wrench`` and ``/joint_states``
 controller takes them) and ``/velcro/wrench_bias`` (the tare, transient
 local), and serves ``/velcro/execute_primitive``.  A timer at
 ``control_rate`` steps :class:`velcro_controller.force_loop.ForceLoop` with the
-newest samples; everything else is message conversion.  With
+newest samples (and warns when the cycles come late: an overloaded CPU);
+everything else is message conversion.  With
 ``tare_service`` set (the UR driver's ``/io_and_status_controller/zero_ftsensor``)
 a PRETENSION tares through the driver instead of averaging.
 """
+
+from typing import Optional
 
 from geometry_msgs.msg import WrenchStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -30,6 +33,7 @@ from velcro_estimator.ros_params import declare_config
 from velcro_estimator.run_node import run_node
 from velcro_msgs.action import ExecutePrimitive
 
+STARVED = 0.9          # warn when a primitive's cycles come below this share of control_rate
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
@@ -65,6 +69,9 @@ class ForceLoopNode(Node):
         self.joints = None
         self.active = None            # (goal_handle, Future of the Result) while running
         self._started = 0.0           # when the running goal arrived [s]
+        self._busy_since = None       # the running primitive's first cycle [s]
+        self._busy_cycles = 0
+        self._busy_until = 0.0
         self.feedback_time = 0.0
         self.bias_published = False
         self.command_pub = self.create_publisher(
@@ -114,6 +121,11 @@ class ForceLoopNode(Node):
         now = self._now()
         if self.active is not None and self.active[0].is_cancel_requested and self.loop.busy:
             self._complete(self.loop.cancel())
+        if self.loop.busy:
+            if self._busy_since is None:
+                self._busy_since = now
+            self._busy_cycles += 1
+            self._busy_until = now
         out = self.loop.cycle(now, wrench, joints)
         if out.q_command is not None and (self.loop.busy or out.result is not None):
             self.command_pub.publish(Float64MultiArray(data=[float(v) for v in out.q_command]))
@@ -128,6 +140,13 @@ class ForceLoopNode(Node):
         if self.loop.dropped != self.reported:
             self.reported = dict(self.loop.dropped)
             self.get_logger().warn(f'dropped invalid samples so far: {self.reported}')
+
+    def _cycle_rate(self) -> Optional[float]:
+        """Return the running primitive's achieved cycle rate [Hz] (None: too short)."""
+        if self._busy_since is None or self._busy_cycles < 10:
+            return None
+        elapsed = self._busy_until - self._busy_since
+        return (self._busy_cycles - 1) / elapsed if elapsed > 0.0 else None
 
     def _complete(self, result) -> None:
         if result is not None and self.active is not None and not self.active[1].done():
@@ -156,6 +175,7 @@ class ForceLoopNode(Node):
     async def _execute(self, goal_handle) -> ExecutePrimitive.Result:
         goal = goal_from_msg(goal_handle.request)
         self._started = self._now()
+        self._busy_since, self._busy_cycles = None, 0
         done = Future()
         self.active = (goal_handle, done)
         try:
@@ -235,6 +255,14 @@ class ForceLoopNode(Node):
                   f'{result.tension:.2f} N (max {result.max_tension:.2f}), taut '
                   f'{100 * result.taut_fraction:.1f} % of {result.cycles} cycles in '
                   f'{self._now() - self._started:.3f} s')
+        rate = self._cycle_rate()
+        if rate is not None:
+            report += f' at {rate:.0f} Hz'
+            if rate < STARVED * self.config.control_rate:
+                self.get_logger().warn(
+                    f'control cycles came at {rate:.0f} Hz, not {self.config.control_rate:.0f}:'
+                    ' the CPU is overloaded; motions slow down with the loop (every cycle '
+                    'advances one control period)', throttle_duration_sec=30.0)
         if result.success:
             self.get_logger().info(report)
         else:
