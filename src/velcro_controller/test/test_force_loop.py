@@ -173,6 +173,27 @@ def test_a_starved_loop_rotates_slower_and_stays_taut(period):
     assert rig.t - start >= period * math.radians(45.0) / rig.config.rotation_rate
 
 
+@pytest.mark.parametrize('offset', [(0.01, 0.0), (0.0, -0.01)])
+def test_a_starved_loop_keeps_a_stiff_strap_as_taut_as_at_full_rate(offset):
+    """
+    Starvation costs a stiff strap (EA 4000 N, 40 N/mm) almost no tautness in a rotation.
+
+    The rig is deterministic. Its arm lags 10 ms in wall time, and the hinge is 1 cm off.
+    Cycles 2 periods apart lose less than 2 points of the taut fraction at full rate
+    (1.2 points at most here). A trajectory on wall time lost 3.8-4.5.
+    """
+    fractions = []
+    for period in (1.0, 2.0):
+        rig = Rig(config=ForceLoopConfig(strap_ea=4000.0), ea=4000.0, lag=0.01, period=period)
+        _pretension(rig)
+        hinge = rig.strap.hinge + np.asarray(offset)
+        result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(-30.0), hinge=tuple(hinge)))
+        assert result.success, result.reason
+        fractions.append(result.taut_fraction)
+    full, starved = fractions
+    assert starved >= full - 0.02, fractions
+
+
 @pytest.mark.parametrize('stiff_r', [0.05, 0.55])
 def test_regulation_is_stable_over_the_stiffness_range(stiff_r):
     # k = EA / r from 8000 N/m (r = 5 cm) to 730 N/m (r = 55 cm), 3 cycles delay.
