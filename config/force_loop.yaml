@@ -11,10 +11,10 @@ velcro_force_loop:
     tare_samples: 100                    # wrench samples averaged into the bias
     tare_service: ''                     # std_srvs/Trigger tare service of the driver (e.g. /io_and_status_controller/zero_ftsensor); empty: average
     stale_timeout: 0.05                  # input older than this stops the primitive [s]
-    path_velocity: 0.2                   # tangential tip velocity limit [m/s]
+    path_velocity: 0.25                  # tangential tip velocity limit (URScript movel's default) [m/s]
     rotation_rate: 0.5                   # angular rate limit of a rotation (the loop tracks hinge error x rate) [rad/s]
-    path_acceleration: 1.0               # tangential tip acceleration limit [m/s^2]
-    path_jerk: 20.0                      # tangential tip jerk limit [m/s^3]
+    path_acceleration: 1.2               # tangential tip acceleration limit (URScript movel's default) [m/s^2]
+    path_jerk: 60.0                      # tangential tip jerk limit (full acceleration in 20 ms) [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]
     retension_speed: 0.01                # pull-out after a slack peel; top speed of a mid-primitive slack search [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]

@@ -90,14 +90,15 @@ class ForceLoopConfig:
                               '/io_and_status_controller/zero_ftsensor); empty: average')
     stale_timeout: float = param(0.05, 'input older than this stops the primitive [s]',
                                  low=0.001, high=5.0)
-    path_velocity: float = param(0.2, 'tangential tip velocity limit [m/s]', low=1e-4,
-                                 high=1.0)
+    path_velocity: float = param(0.25, "tangential tip velocity limit (URScript movel's "
+                                 'default) [m/s]', low=1e-4, high=1.0)
     rotation_rate: float = param(0.5, 'angular rate limit of a rotation about the hinge '
                                  '(the tautness loop tracks hinge error x rate) [rad/s]',
                                  low=0.01, high=10.0)
-    path_acceleration: float = param(1.0, 'tangential tip acceleration limit [m/s^2]',
-                                     low=1e-3, high=20.0)
-    path_jerk: float = param(20.0, 'tangential tip jerk limit [m/s^3]', low=1e-2, high=1000.0)
+    path_acceleration: float = param(1.2, "tangential tip acceleration limit (URScript movel's "
+                                     'default) [m/s^2]', low=1e-3, high=20.0)
+    path_jerk: float = param(60.0, 'tangential tip jerk limit (full acceleration in 20 ms) '
+                             '[m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
     retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
