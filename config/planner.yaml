@@ -4,7 +4,7 @@ velcro_planner:
   ros__parameters:
     step_length: 0.01                # d of the peeling action (Algorithm 1: 1 cm)
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1), less half the convex margin
-    explore_dphi_deg: 20.0           # delta phi of the exploratory action (Algorithm 1: -45; + turns toward steep peel angles)
+    explore_dphi_deg: 30.0           # delta phi of the exploratory action (Algorithm 1: -45; + turns toward steep peel angles)
     reorient_tolerance_deg: 0.5      # reorient when phi - theta is off its target by more than this
     convex_margin_deg: 10.0          # target phi - theta = 90 deg - this (beyond the paper): a margin from the run-away peel of a convex bend
     full_obs_tolerance: 1.0e-9       # the same for the Full-Obs baseline (rad)

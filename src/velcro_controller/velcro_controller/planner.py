@@ -177,12 +177,11 @@ class PlannerConfig:
                                high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg), less half the convex margin', deg=True)
-    explore_dphi: float = param(math.radians(20.0), 'delta phi of the exploratory action '
-                                '(Algorithm 1: -45 deg; 20 deg triangulates the hinge to '
-                                '~3 mm at 44 % of the cost (30 deg: as successful, 10 % more '
-                                'E), and turns toward steep peel angles, where a real strap '
-                                'holds more: a turn toward small ones peels it by accident '
-                                'near G w / 2)', deg=True)
+    explore_dphi: float = param(math.pi / 6.0, 'delta phi of the exploratory action '
+                                '(Algorithm 1: -45 deg; 30 deg triangulates the hinge to '
+                                '~2 mm at 60 % of the cost, and turns toward steep peel '
+                                'angles, where a real strap holds more: a turn toward small '
+                                'ones peels it by accident near G w / 2)', deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when phi - theta is off its '
                                       'target (90 deg - convex_margin) by more than this',
                                       deg=True)

@@ -47,8 +47,9 @@ ABLATION = (
     ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
      {}),
     ('no initial triangulation', {'explore_until_theta': False}, {}),
-    ("explorations of -20 deg (Algorithm 1's side)", {'explore_dphi_deg': -20.0}, {}),
-    ('explorations of +30 deg (the previous default)', {'explore_dphi_deg': 30.0}, {}),
+    ("explorations of -30 deg (Algorithm 1's side)", {'explore_dphi_deg': -30.0}, {}),
+    ('explorations of +20 deg (rejected: a worse hinge about which the force loop turns)',
+     {'explore_dphi_deg': 20.0}, {}),
     ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
     ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
@@ -292,14 +293,13 @@ def build_markdown(doc: dict) -> str:
         'rotation geometry (tips before and after a rotation pin the hinge and r), the '
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
-        'then explore every 5 cm or sooner on a curved track, +20 deg: toward steep peel '
+        'then explore every 5 cm or sooner on a curved track, +30 deg: toward steep peel '
         'angles), the look-ahead guard and the convex margin (peel at phi - theta = 80 deg, '
         'a margin from the run-away peel of a convex bend); '
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
-        'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8, the exploration '
-        'angle on seeds 5150 and 9090); this report '
+        'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8); this report '
         'uses others.',
         '',
         "## The paper's protocol (200 configurations per shape, 1 deg noise)",
