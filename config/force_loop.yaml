@@ -14,7 +14,7 @@ velcro_force_loop:
     path_velocity: 0.25                  # tangential tip velocity limit (URScript movel's default) [m/s]
     rotation_rate: 0.5                   # angular rate limit of a rotation (the loop tracks hinge error x rate) [rad/s]
     path_acceleration: 1.2               # tangential tip acceleration limit (URScript movel's default) [m/s^2]
-    path_jerk: 60.0                      # tangential tip jerk limit (full acceleration in 20 ms) [m/s^3]
+    path_jerk: 20.0                      # tangential tip jerk limit (60: 11 % shorter episodes, 0.7 points less taut rotations) [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]
     retension_speed: 0.01                # pull-out after a slack peel; top speed of a mid-primitive slack search [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]

@@ -97,8 +97,8 @@ class ForceLoopConfig:
                                  low=0.01, high=10.0)
     path_acceleration: float = param(1.2, "tangential tip acceleration limit (URScript movel's "
                                      'default) [m/s^2]', low=1e-3, high=20.0)
-    path_jerk: float = param(60.0, 'tangential tip jerk limit (full acceleration in 20 ms) '
-                             '[m/s^3]', low=1e-2, high=1000.0)
+    path_jerk: float = param(20.0, 'tangential tip jerk limit (60: 11 % shorter episodes, '
+                             '0.7 points less taut rotations) [m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
     retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
