@@ -97,12 +97,8 @@ class ForceLoopConfig:
                                  low=0.01, high=10.0)
     path_acceleration: float = param(1.2, "tangential tip acceleration limit (URScript movel's "
                                      'default) [m/s^2]', low=1e-3, high=20.0)
-    path_jerk: float = param(60.0, 'tip jerk limit of a line (a peel, a pull: the strap '
-                             'holds itself taut; 60 instead of 20: 5 % shorter episodes) '
-                             '[m/s^3]', low=1e-2, high=1000.0)
-    rotation_jerk: float = param(20.0, 'tangential tip jerk limit of a rotation, where the '
-                                 'tension loop tracks the hinge error (60: 0.7 points less '
-                                 'taut) [m/s^3]', low=1e-2, high=1000.0)
+    path_jerk: float = param(20.0, 'tangential tip jerk limit (60: 11 % shorter episodes, '
+                             '0.7 points less taut rotations) [m/s^3]', low=1e-2, high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
     retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
@@ -404,7 +400,7 @@ class ForceLoop:
                 # error) x (angular rate): bound the rate, not only the tip speed.
                 limits = PathLimits(min(self.config.path_velocity,
                                         self.config.rotation_rate * radius),
-                                    self.config.path_acceleration, self.config.rotation_jerk)
+                                    self.config.path_acceleration, self.config.path_jerk)
                 traj = TipTrajectory.arc(tip, goal.hinge, goal.delta_phi, limits)
             else:
                 travel = goal.distance or self.config.pretension_travel

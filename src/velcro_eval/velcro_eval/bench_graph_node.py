@@ -239,7 +239,6 @@ def demo_episode() -> Dict[str, object]:
     doc['tip_speed_limits'] = {'velocity_m_s': config.path_velocity,
                                'acceleration_m_s2': config.path_acceleration,
                                'jerk_m_s3': config.path_jerk,
-                               'rotation_jerk_m_s3': config.rotation_jerk,
                                'rotation_rad_s': config.rotation_rate}
     return doc
 
