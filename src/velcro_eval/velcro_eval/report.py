@@ -299,8 +299,9 @@ def build_markdown(doc: dict) -> str:
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
-        'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8); this report '
-        'uses others.',
+        'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8), 5150 and 9090 '
+        '(the exploration angle); this report uses others, but its arc result for +20 deg '
+        '(ablation below) was seen before +30 deg was kept.',
         '',
         "## The paper's protocol (200 configurations per shape, 1 deg noise)",
         '',
