@@ -330,29 +330,31 @@ def test_force_limit_relieves_and_aborts():
     # A peel at psi = 90 deg needs 4 N, over the 2 N limit.
     result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.02))
     assert not result.success and result.reason == 'force_limit'
-    assert result.max_tension > 2.0
+    assert 1.9 < max(rig.tensions) < 2.1     # stopped at the limit
     assert rig.tensions[-1] < 2.0            # relieved towards the hinge
     # It stopped within the 1 N of stretch to the limit (0.25 mm at 4 N/mm) and the
     # loop's lag: a few per cent of the 2 cm, which the planner predicts as a partial peel.
     assert 0.0 < result.executed * 0.02 < 0.002
 
 
+@pytest.mark.parametrize('delay, arm_lag', [(2, 0.0), (6, 0.01)])
 @pytest.mark.parametrize('lag', [0.03, 0.0])
-def test_a_stuck_peel_slows_down_before_the_force_limit(lag):
+def test_a_stuck_peel_stops_at_the_force_limit_whatever_the_latency(delay, arm_lag, lag):
     # The stiff strap (4 kN at r = 0.1 m: 40 N/mm) with its peel force raised to
-    # 40 N over a 10 N limit, so nothing peels: the pull is a stiff spring.
+    # 40 N over a 10 N limit, so nothing peels: the pull is a stiff spring. The loop
+    # stops on the tension the motion already commanded will reach, so the peak stays
+    # at the limit with a transport delay and a lagging arm, even at full speed
+    # (lag 0: no slowing on the way). Stopping on the tension seen overshot by 2-28 %
+    # when slowing, 1.9-3.6 times the limit at full speed.
     config = ForceLoopConfig(max_tension=10.0, strap_ea=4000.0, force_limit_lag=lag)
-    rig = Rig(config=config, ea=4000.0)
+    rig = Rig(config=config, ea=4000.0, delay=delay, lag=arm_lag)
     rig.strap.peel_force = lambda tip, r: 40.0
     _pretension(rig)
     result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.02,
                           hinge=tuple(rig.strap.hinge)))
     assert not result.success and result.reason == 'force_limit'
-    overshoot = max(rig.tensions) / config.max_tension
-    if lag > 0.0:
-        assert overshoot < 1.1           # slowed on the way: within 10 % of the limit
-    else:
-        assert overshoot > 1.2           # at full speed the sensing delay overshoots
+    peak = max(rig.tensions) / config.max_tension
+    assert 0.9 < peak < (1.03 if lag > 0.0 else 1.1)
 
 
 def test_goal_max_force_overrides_the_limit():
@@ -534,3 +536,36 @@ def test_a_late_cycle_holds_instead_of_aborting_then_goes_on():
         if out.result is not None:
             break
     assert out.result is not None and out.result.reason == 'stale_input'
+
+
+def test_a_noise_spike_on_a_slack_strap_does_not_throw_the_tip():
+    # Slack in a rotation, the low-passed noise of a real sensor can cross the tautness
+    # threshold pointing anywhere. The regulation direction starts from the geometry and
+    # only blends measurements in, so the tip keeps to the arc: adopting the spike's
+    # direction would swing the slack search's offset (millimetres) sideways at once.
+    rig = Rig()
+    _pretension(rig)
+    hinge = rig.strap.hinge
+    rig.strap.tension_at = lambda tip, r: EA / r * max(           # 5 mm of slack
+        0.0, float(np.hypot(tip[0] - r, tip[1])) - r - 0.005)
+    for _ in range(50):                  # idle: the low-passed tension decays to zero
+        rig.step()
+    goal = Goal(NON_PEELING, delta_phi=math.radians(30.0), hinge=tuple(hinge))
+    assert rig.loop.start(goal, rig.t) is None
+    for _ in range(150):                 # 0.3 s slack: the search has grown an offset
+        assert rig.step().result is None
+    rotation, _ = rig.arm.frame_pose(rig.q)
+    spike = rotation.T @ rig.arm.plane.vector_to_base(np.array([1.0, 1.0])) * 1.2 + BIAS
+    rig.t += rig.config.dt
+    rig.loop.cycle(rig.t, WrenchSample(rig.t, 'tool0', spike),
+                   JointSample(rig.t, rig.arm.geometry.joints, rig.q))
+    bearing, radius = [], []
+    for _ in range(100):
+        out = rig.step()
+        d = rig.arm.tip_plane(out.q_command) - hinge
+        bearing.append(math.degrees(math.atan2(d[1], d[0])))
+        radius.append(float(np.linalg.norm(d)))
+    # The commanded tip turns steadily about the hinge and keeps searching outwards
+    # (adopting the spike: it swings back by 3 deg and 13 mm towards the hinge).
+    assert min(np.diff(bearing)) > -0.05
+    assert min(radius) > radius[0] - 0.001

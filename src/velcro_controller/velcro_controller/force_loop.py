@@ -41,9 +41,11 @@ taut during the primitive, else slack),
 relieve (after a force-limit stop).  Faults: invalid samples are dropped and
 counted; stale input holds and aborts ('stale_input'; a cycle that itself ran
 late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
-queued meanwhile arrive next); tension over the limit relieves and aborts
-('force_limit'); an unreachable path is refused before moving ('unreachable'); IK failure
-mid-way holds ('ik_failed'); cancel holds ('canceled').
+queued meanwhile arrive next); a tension that the motion already commanded would
+take over the limit relieves and aborts ('force_limit',
+:meth:`ForceLoop._predicted_tension`); an unreachable path is refused before
+moving ('unreachable'); IK failure mid-way holds ('ik_failed'); cancel holds
+('canceled').
 """
 
 from __future__ import annotations
@@ -270,6 +272,7 @@ class ForceLoop:
         self._wrench: Optional[WrenchSample] = None
         self._wrench_time = -math.inf
         self._force_lp: Optional[np.ndarray] = None
+        self._raw_tension = 0.0             # of the latest sample, unfiltered (the force limit)
         self._q_cmd: Optional[np.ndarray] = None
         self._q_ik: Optional[np.ndarray] = None
         self._v_cmd = np.zeros(arm.dof)
@@ -310,6 +313,7 @@ class ForceLoop:
         self.bias_frame = frame
         self.bias_ready = True
         self._force_lp = None
+        self._raw_tension = 0.0
 
     # ------------------------------------------------------------ primitives
     def has_fresh_input(self, now: float) -> bool:
@@ -451,6 +455,7 @@ class ForceLoop:
             w = self._wrench
             raw = np.asarray(w.force) - self.bias_force
             planar = self.arm.force_in_plane(self._q_meas, w.frame, raw)
+            self._raw_tension = float(np.hypot(*planar))
             if self._force_lp is None:
                 self._force_lp = planar
             else:
@@ -512,10 +517,14 @@ class ForceLoop:
 
         The regulation offset (millimetres) moves along this direction, so its
         noise would shake the command; the strap turns slowly, so a low cutoff
-        (``direction_cutoff``) costs no tracking.  In a rotation the direction
-        is first turned with the nominal tip ``tip`` about the hinge (the strap
-        turns with it), so it neither lags the turn nor freezes while the strap
-        is slack: a slack search then pulls along where the strap now is.
+        (``direction_cutoff``) costs no tracking.  It starts from the geometry
+        (the goal's hinge -> ``tip``, else along alpha) and measurements are only
+        ever blended in: a first 'taut' sample may be sensor noise just over the
+        threshold, pointing anywhere, and adopting it would throw the tip by the
+        whole offset.  In a rotation the direction is first turned with the
+        nominal tip ``tip`` about the hinge (the strap turns with it), so it
+        neither lags the turn nor freezes while the strap is slack: a slack search
+        then pulls along where the strap now is.
         """
         last = self._last_good_direction
         goal = self._goal
@@ -525,22 +534,22 @@ class ForceLoop:
             if last is not None and self._bearing is not None:
                 last = rotate_planar(last, bearing - self._bearing)
             self._bearing = bearing
+        if last is None:
+            last = self._geometric_direction(tip)
         if force is not None and tension > self.config.tension_threshold:
-            measured = -force / tension
-            if last is None:
-                last = measured
-            else:
-                a = 1.0 - math.exp(-2.0 * math.pi * self.config.direction_cutoff
-                                   * self.config.dt)
-                blended = last + a * (measured - last)
-                last = blended / max(np.linalg.norm(blended), 1e-12)
+            a = 1.0 - math.exp(-2.0 * math.pi * self.config.direction_cutoff * self.config.dt)
+            blended = last + a * (-force / tension - last)
+            last = blended / max(np.linalg.norm(blended), 1e-12)
         self._last_good_direction = last
-        if last is not None:
-            return last
-        if goal is not None and goal.type == NON_PEELING:
-            d = tip - self._hinge
-            return d / max(np.linalg.norm(d), 1e-9)
-        alpha = goal.alpha if goal is not None else math.pi / 2
+        return last
+
+    def _geometric_direction(self, tip: np.ndarray) -> np.ndarray:
+        """Return the goal's hinge -> ``tip`` if over a centimetre apart, else alpha's."""
+        d = tip - self._hinge
+        norm = float(np.linalg.norm(d))
+        if self._goal is not None and self._goal.type != PRETENSION and norm >= 0.01:
+            return d / norm
+        alpha = self._goal.alpha if self._goal is not None else math.pi / 2
         return np.array([math.cos(alpha), math.sin(alpha)])
 
     # ------------------------------------------------------------------ cycle
@@ -584,7 +593,7 @@ class ForceLoop:
         self._max_tension = max(self._max_tension, tension)
         limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
             else cfg.max_tension
-        if self.state != RELIEVING and tension > limit:
+        if self.state != RELIEVING and self._predicted_tension() > limit:
             self._pending = Result(False, FORCE_LIMIT)
             # Toward the hinge along the measured force itself (at this tension its
             # direction is exact; the low-passed one lags a turn).
@@ -663,7 +672,7 @@ class ForceLoop:
             if tension <= cfg.target_tension + cfg.relax_tolerance or t > cfg.relax_timeout:
                 self._relaxing = False
         if goal.type == PEELING:
-            t = self._peel_clock(tension)
+            t = self._peel_clock(self._raw_tension)
         elif self._relaxing:
             t = 0.0                        # the rotation's clock starts after the relaxation
         else:
@@ -782,6 +791,9 @@ class ForceLoop:
         it ``force_limit_lag`` late, so the tip may move at most
         (limit - tension) / (k lag) for the limit still to hold.  A peeling strap
         keeps the tension at its peel force, far below the limit: full speed.
+        ``tension`` is the latest sample's, unfiltered: the low-pass would add its
+        own lag, and a clock that ran ahead of the stop's prediction would stop
+        peels that hold (at a 20 N limit in ``loop_sim``, a peel at 16 N).
         """
         cfg = self.config
         goal = self._goal
@@ -794,6 +806,26 @@ class ForceLoop:
             feed = min(max(allowed / speed, 0.02), 1.0)
         self._clock += feed * cfg.dt
         return self._clock
+
+    def _predicted_tension(self) -> float:
+        """
+        Return the tension once the motion already commanded has arrived, the strap stuck.
+
+        The latest sample's tension, unfiltered (the low-pass would hide its last
+        few milliseconds of rise), plus what the joint states still lag behind the
+        commands (transport, the arm's tracking): the tip owes
+        ``tip(q_command) - tip(q_measured)``, and its part along the strap
+        stretches a strap that does not peel by that much more, at k = EA / r.
+        Stopping on this prediction, not on the tension seen, keeps the peak at the
+        limit instead of a latency's worth of stretch above it.
+        """
+        tension = self._raw_tension
+        out = self._last_good_direction
+        if out is None or self._q_cmd is None or self._q_meas is None:
+            return tension
+        owed = self.arm.tip_plane(self._q_cmd) - self.arm.tip_plane(self._q_meas)
+        stretch = max(float(np.dot(owed, out)), 0.0)
+        return tension + self.config.strap_ea / self._peel_radius * stretch
 
     def _settled(self) -> bool:
         """Return True when the joint command has caught up with the IK solution."""
