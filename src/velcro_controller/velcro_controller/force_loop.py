@@ -41,11 +41,10 @@ taut during the primitive, else slack),
 relieve (after a force-limit stop).  Faults: invalid samples are dropped and
 counted; stale input holds and aborts ('stale_input'; a cycle that itself ran
 late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
-queued meanwhile arrive next); a tension that the motion already commanded would
-take over the limit relieves and aborts ('force_limit',
-:meth:`ForceLoop._predicted_tension`); an unreachable path is refused before
-moving ('unreachable'); IK failure mid-way holds ('ik_failed'); cancel holds
-('canceled').
+queued meanwhile arrive next); tension over the limit (the latest sample's,
+unfiltered) relieves and aborts ('force_limit'); an unreachable path is refused
+before moving ('unreachable'); IK failure mid-way holds ('ik_failed'); cancel
+holds ('canceled').
 """
 
 from __future__ import annotations
@@ -272,7 +271,7 @@ class ForceLoop:
         self._wrench: Optional[WrenchSample] = None
         self._wrench_time = -math.inf
         self._force_lp: Optional[np.ndarray] = None
-        self._raw_tension = 0.0             # of the latest sample, unfiltered (the force limit)
+        self._raw_tension = 0.0             # of the latest sample, unfiltered (force limit)
         self._q_cmd: Optional[np.ndarray] = None
         self._q_ik: Optional[np.ndarray] = None
         self._v_cmd = np.zeros(arm.dof)
@@ -593,7 +592,8 @@ class ForceLoop:
         self._max_tension = max(self._max_tension, tension)
         limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
             else cfg.max_tension
-        if self.state != RELIEVING and self._predicted_tension() > limit:
+        if self.state != RELIEVING and self._raw_tension > limit:
+            # Unfiltered: the low-pass would hide the last milliseconds of a rise.
             self._pending = Result(False, FORCE_LIMIT)
             # Toward the hinge along the measured force itself (at this tension its
             # direction is exact; the low-passed one lags a turn).
@@ -672,7 +672,7 @@ class ForceLoop:
             if tension <= cfg.target_tension + cfg.relax_tolerance or t > cfg.relax_timeout:
                 self._relaxing = False
         if goal.type == PEELING:
-            t = self._peel_clock(self._raw_tension)
+            t = self._peel_clock()
         elif self._relaxing:
             t = 0.0                        # the rotation's clock starts after the relaxation
         else:
@@ -782,7 +782,7 @@ class ForceLoop:
         grown = start * (1.0 + slack_for / cfg.force_limit_lag)
         return min(grown, cfg.retension_speed)
 
-    def _peel_clock(self, tension: float) -> float:
+    def _peel_clock(self) -> float:
         """
         Advance a peel's trajectory clock no faster than the force limit allows.
 
@@ -791,13 +791,19 @@ class ForceLoop:
         it ``force_limit_lag`` late, so the tip may move at most
         (limit - tension) / (k lag) for the limit still to hold.  A peeling strap
         keeps the tension at its peel force, far below the limit: full speed.
-        ``tension`` is the latest sample's, unfiltered: the low-pass would add its
-        own lag, and a clock that ran ahead of the stop's prediction would stop
-        peels that hold (at a 20 N limit in ``loop_sim``, a peel at 16 N).
+        The tension is the latest sample's, unfiltered (the low-pass would add its
+        own lag); over half the limit, the predicted one
+        (:meth:`_predicted_tension`), so that a stuck strap approaches the limit
+        with the stretch already commanded counted.  Below half, a peel goes by the
+        measured tension: the prediction assumes a stuck strap, and on every peel
+        it would cost 7 % of an episode's time.
         """
         cfg = self.config
         goal = self._goal
         limit = goal.max_force if goal.max_force > 0.0 else cfg.max_tension
+        tension = self._raw_tension
+        if tension > 0.5 * limit:
+            tension = self._predicted_tension()
         _, speed, _ = self._traj.path_state(self._clock)
         feed = 1.0
         if cfg.force_limit_lag > 0.0 and speed > 1e-9:
@@ -811,13 +817,12 @@ class ForceLoop:
         """
         Return the tension once the motion already commanded has arrived, the strap stuck.
 
-        The latest sample's tension, unfiltered (the low-pass would hide its last
-        few milliseconds of rise), plus what the joint states still lag behind the
-        commands (transport, the arm's tracking): the tip owes
+        The latest sample's tension, unfiltered, plus what the joint states still
+        lag behind the commands (transport, the arm's tracking): the tip owes
         ``tip(q_command) - tip(q_measured)``, and its part along the strap
         stretches a strap that does not peel by that much more, at k = EA / r.
-        Stopping on this prediction, not on the tension seen, keeps the peak at the
-        limit instead of a latency's worth of stretch above it.
+        Only the peel's clock uses it: stopping on it would stop peels that peel
+        (in the ROS graph, one at 3.7 N).
         """
         tension = self._raw_tension
         out = self._last_good_direction
