@@ -67,6 +67,8 @@ PEELING, NON_PEELING, PRETENSION = 0, 1, 2
 STALE_GRACE = 2.0
 #: A peel's tension that falls below this fraction of its peak within the end hold let go.
 LET_GO = 0.5
+#: Over this fraction of the force limit, a peel's clock goes by the predicted tension.
+PREDICT_ABOVE = 0.5
 IDLE, TARE, PRETENSIONING, EXECUTING, RETENSIONING, RELIEVING = (
     'idle', 'tare', 'pretension', 'execute', 'retension', 'relieve')
 
@@ -590,8 +592,7 @@ class ForceLoop:
         if tension > cfg.tension_threshold:
             self._taut_cycles += 1
         self._max_tension = max(self._max_tension, tension)
-        limit = self._goal.max_force if self._goal and self._goal.max_force > 0.0 \
-            else cfg.max_tension
+        limit = self._force_limit()
         if self.state != RELIEVING and self._raw_tension > limit:
             # Unfiltered: the low-pass would hide the last milliseconds of a rise.
             self._pending = Result(False, FORCE_LIMIT)
@@ -799,10 +800,9 @@ class ForceLoop:
         it would cost 7 % of an episode's time.
         """
         cfg = self.config
-        goal = self._goal
-        limit = goal.max_force if goal.max_force > 0.0 else cfg.max_tension
+        limit = self._force_limit()
         tension = self._raw_tension
-        if tension > 0.5 * limit:
+        if tension > PREDICT_ABOVE * limit:
             tension = self._predicted_tension()
         _, speed, _ = self._traj.path_state(self._clock)
         feed = 1.0
@@ -812,6 +812,12 @@ class ForceLoop:
             feed = min(max(allowed / speed, 0.02), 1.0)
         self._clock += feed * cfg.dt
         return self._clock
+
+    def _force_limit(self) -> float:
+        """Return the running goal's max_force, or the configured limit when it gives none."""
+        goal = self._goal
+        return goal.max_force if goal is not None and goal.max_force > 0.0 \
+            else self.config.max_tension
 
     def _predicted_tension(self) -> float:
         """
