@@ -4,7 +4,7 @@ velcro_force_loop:
   ros__parameters:
     control_rate: 500.0                  # control cycles per second [Hz]
     tension_threshold: 0.3               # tautness threshold of the in-plane tension [N]
-    target_tension: 1.0                  # regulated tension in rotations and pretension (below the peel force) [N]
+    target_tension: 1.5                  # regulated tension in rotations and pretension: over slack by the loop's error, under the shallowest peel force [N]
     max_tension: 30.0                    # abort above this tension (goal max_force = 0) [N]
     lowpass_cutoff: 20.0                 # cutoff of the tension low-pass [Hz]
     direction_cutoff: 2.0                # cutoff of the strap-direction low-pass the regulation moves along [Hz]
@@ -12,9 +12,9 @@ velcro_force_loop:
     tare_service: ''                     # std_srvs/Trigger tare service of the driver (e.g. /io_and_status_controller/zero_ftsensor); empty: average
     stale_timeout: 0.05                  # input older than this stops the primitive [s]
     path_velocity: 0.25                  # tangential tip velocity limit (URScript movel's default) [m/s]
-    rotation_rate: 0.5                   # angular rate limit of a rotation (the loop tracks hinge error x rate) [rad/s]
+    rotation_rate: 0.75                  # angular rate limit of a rotation (the loop tracks hinge error x rate; 1.0 failed a corner) [rad/s]
     path_acceleration: 1.2               # tangential tip acceleration limit (URScript movel's default) [m/s^2]
-    path_jerk: 20.0                      # tangential tip jerk limit (60: 11 % shorter episodes, 0.7 points less taut rotations) [m/s^3]
+    path_jerk: 20.0                      # tangential tip jerk limit (60: 6-7 % shorter episodes, rotations under 99 % taut in 1 of 15) [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]
     retension_speed: 0.01                # pull-out after a slack peel; top speed of a mid-primitive slack search [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]

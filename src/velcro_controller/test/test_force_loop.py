@@ -169,7 +169,7 @@ def test_a_starved_loop_rotates_slower_and_stays_taut(period):
     assert result.success, result.reason
     assert result.taut_fraction >= 0.99
     assert rig.strap.r - r0 <= 0.002
-    # At least period x the time at full rate (0.785 rad at rotation_rate 0.5 rad/s).
+    # At least period x the time at full rate (45 deg at rotation_rate).
     assert rig.t - start >= period * math.radians(45.0) / rig.config.rotation_rate
 
 

@@ -80,8 +80,10 @@ class ForceLoopConfig:
     control_rate: float = param(500.0, 'control cycles per second [Hz]', low=50.0, high=2000.0)
     tension_threshold: float = param(0.3, 'tautness threshold of the in-plane tension [N]',
                                      low=0.01, high=20.0)
-    target_tension: float = param(1.0, 'regulated tension in rotations and pretension '
-                                  '(below the peel force) [N]', low=0.05, high=20.0)
+    target_tension: float = param(1.5, 'regulated tension in rotations and pretension: '
+                                  "over slack by the loop's tracking error, under the peel "
+                                  'force of a shallow peel angle (G*w / 2) [N]', low=0.05,
+                                  high=20.0)
     max_tension: float = param(30.0, 'abort above this tension (goal max_force = 0) [N]',
                                low=0.5, high=500.0)
     lowpass_cutoff: float = param(20.0, 'cutoff of the tension low-pass [Hz]', low=0.5,
@@ -95,13 +97,14 @@ class ForceLoopConfig:
                                  low=0.001, high=5.0)
     path_velocity: float = param(0.25, "tangential tip velocity limit (URScript movel's "
                                  'default) [m/s]', low=1e-4, high=1.0)
-    rotation_rate: float = param(0.5, 'angular rate limit of a rotation about the hinge '
-                                 '(the tautness loop tracks hinge error x rate) [rad/s]',
-                                 low=0.01, high=10.0)
+    rotation_rate: float = param(0.75, 'angular rate limit of a rotation about the hinge '
+                                 '(the tautness loop tracks hinge error x rate; 1.0 failed '
+                                 'a corner) [rad/s]', low=0.01, high=10.0)
     path_acceleration: float = param(1.2, "tangential tip acceleration limit (URScript movel's "
                                      'default) [m/s^2]', low=1e-3, high=20.0)
-    path_jerk: float = param(20.0, 'tangential tip jerk limit (60: 11 % shorter episodes, '
-                             '0.7 points less taut rotations) [m/s^3]', low=1e-2, high=1000.0)
+    path_jerk: float = param(20.0, 'tangential tip jerk limit (60: 6-7 % shorter episodes, '
+                             'rotations under 99 % taut in 1 of 15) [m/s^3]', low=1e-2,
+                             high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
     retension_speed: float = param(0.01, 'tip speed of the pull-out that looks for tension '
