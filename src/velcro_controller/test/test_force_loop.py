@@ -194,6 +194,32 @@ def test_a_starved_loop_keeps_a_stiff_strap_as_taut_as_at_full_rate(offset):
     assert starved >= full - 0.02, fractions
 
 
+@pytest.mark.parametrize('slowing', [True, False])
+@pytest.mark.parametrize('offset, dphi_deg', [((0.03, 0.0), -45.0), ((-0.03, 0.0), 45.0)])
+def test_a_rotation_about_a_far_hinge_slows_down_before_the_force_limit(slowing, offset,
+                                                                        dphi_deg):
+    """
+    A rotation about a hinge 3 cm off stretches a stiff, stuck strap (40 N/mm).
+
+    Its clock is held to the stretching speed the 10 N limit allows: measured
+    peak 8.2 N; without it (force_limit_lag 0) the strap reached 19-32 N
+    before the loop, 22 ms behind its arm, could stop.
+    """
+    config = ForceLoopConfig(strap_ea=4000.0, force_limit_lag=0.03 if slowing else 0.0)
+    rig = Rig(delay=6, lag=0.01, ea=4000.0, config=config)
+    _pretension(rig)
+    rig.strap.peel_force = lambda tip, r: 1000.0          # stuck: nothing peels
+    n0 = len(rig.tensions)
+    hinge = rig.strap.hinge + np.asarray(offset)
+    rig.run(Goal(NON_PEELING, delta_phi=math.radians(dphi_deg), hinge=tuple(hinge),
+                 max_force=10.0))
+    peak = max(rig.tensions[n0:])
+    if slowing:
+        assert peak < 10.3, peak
+    else:
+        assert peak > 15.0, peak
+
+
 @pytest.mark.parametrize('stiff_r', [0.05, 0.55])
 def test_regulation_is_stable_over_the_stiffness_range(stiff_r):
     # k = EA / r from 8000 N/m (r = 5 cm) to 730 N/m (r = 55 cm), 3 cycles delay.

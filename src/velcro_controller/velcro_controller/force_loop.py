@@ -680,8 +680,7 @@ class ForceLoop:
         elif self._relaxing:
             t = 0.0                        # the rotation's clock starts after the relaxation
         else:
-            t = self._clock
-            self._clock += cfg.dt
+            t = self._rotation_clock()
         nominal, progress = self._traj.at(t)
         out = self._out_direction(force, tension, nominal)
         # Gain schedule on k = EA / r, r the nominal distance to the hinge.
@@ -813,6 +812,34 @@ class ForceLoop:
             stiffness = cfg.strap_ea / self._peel_radius
             allowed = max(limit - tension, 0.0) / (stiffness * cfg.force_limit_lag)
             feed = min(max(allowed / speed, 0.02), 1.0)
+        self._clock += feed * cfg.dt
+        return self._clock
+
+    def _rotation_clock(self) -> float:
+        """
+        Advance a rotation's clock no faster than the force limit allows.
+
+        About the true hinge a rotation moves the tip across the strap and
+        stretches nothing; about a wrong one (centimetres off, after a lost
+        track) part of its speed stretches the strap, a stiff spring that can go
+        from slack past the limit within the loop's lag.  So the clock is held to
+        (limit - predicted tension) / (k lag) of stretching speed, the speed's
+        component along the strap (the peel's rule, :meth:`_peel_clock`, with the
+        prediction always on: a rotation peels nothing to take the motion up).
+        """
+        cfg = self.config
+        feed = 1.0
+        out = self._last_good_direction
+        if cfg.force_limit_lag > 0.0 and out is not None:
+            u, speed, _ = self._traj.path_state(self._clock)
+            ahead = self._traj.point(u + 1e-4) - self._traj.point(u)
+            norm = float(np.linalg.norm(ahead))
+            stretching = speed * float(np.dot(ahead, out)) / norm if norm > 0.0 else 0.0
+            if stretching > 1e-9:
+                stiffness = cfg.strap_ea / self._peel_radius
+                allowed = max(self._force_limit() - self._predicted_tension(), 0.0) / (
+                    stiffness * cfg.force_limit_lag)
+                feed = min(max(allowed / stretching, 0.02), 1.0)
         self._clock += feed * cfg.dt
         return self._clock
 
