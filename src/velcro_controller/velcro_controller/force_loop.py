@@ -790,29 +790,21 @@ class ForceLoop:
         Advance a peel's trajectory clock no faster than the force limit allows.
 
         A strap that will not peel turns the pull into a stiff spring of
-        k = EA / r (10-40 N/mm): the tension then rises at k v, and the loop sees
-        it ``force_limit_lag`` late, so the tip may move at most
-        (limit - tension) / (k lag) for the limit still to hold.  A peeling strap
-        keeps the tension at its peel force, far below the limit: full speed.
-        The tension is the latest sample's, unfiltered (the low-pass would add its
-        own lag); over half the limit, the predicted one
-        (:meth:`_predicted_tension`), so that a stuck strap approaches the limit
-        with the stretch already commanded counted.  Below half, a peel goes by the
-        measured tension: the prediction assumes a stuck strap, and on every peel
-        it would cost 7 % of an episode's time.
+        k = EA / r (10-40 N/mm), which the whole tip speed stretches
+        (:meth:`_limit_feed`); a peeling strap keeps the tension at its peel
+        force, far below the limit: full speed.  The tension is the latest
+        sample's, unfiltered (the low-pass would add its own lag); over half the
+        limit, the predicted one (:meth:`_predicted_tension`), so that a stuck
+        strap approaches the limit with the stretch already commanded counted.
+        Below half, a peel goes by the measured tension: the prediction assumes a
+        stuck strap, and on every peel it would cost 7 % of an episode's time.
         """
-        cfg = self.config
         limit = self._force_limit()
         tension = self._raw_tension
         if tension > PREDICT_ABOVE * limit:
             tension = self._predicted_tension()
         _, speed, _ = self._traj.path_state(self._clock)
-        feed = 1.0
-        if cfg.force_limit_lag > 0.0 and speed > 1e-9:
-            stiffness = cfg.strap_ea / self._peel_radius
-            allowed = max(limit - tension, 0.0) / (stiffness * cfg.force_limit_lag)
-            feed = min(max(allowed / speed, 0.02), 1.0)
-        self._clock += feed * cfg.dt
+        self._clock += self._limit_feed(tension, speed) * self.config.dt
         return self._clock
 
     def _rotation_clock(self) -> float:
@@ -827,21 +819,31 @@ class ForceLoop:
         component along the strap (the peel's rule, :meth:`_peel_clock`, with the
         prediction always on: a rotation peels nothing to take the motion up).
         """
-        cfg = self.config
         feed = 1.0
         out = self._last_good_direction
-        if cfg.force_limit_lag > 0.0 and out is not None:
+        if self.config.force_limit_lag > 0.0 and out is not None:
             u, speed, _ = self._traj.path_state(self._clock)
-            ahead = self._traj.point(u + 1e-4) - self._traj.point(u)
+            ahead = self._traj.point(u + 1e-4) - self._traj.point(u)   # 0.1 mm on
             norm = float(np.linalg.norm(ahead))
             stretching = speed * float(np.dot(ahead, out)) / norm if norm > 0.0 else 0.0
             if stretching > 1e-9:
-                stiffness = cfg.strap_ea / self._peel_radius
-                allowed = max(self._force_limit() - self._predicted_tension(), 0.0) / (
-                    stiffness * cfg.force_limit_lag)
-                feed = min(max(allowed / stretching, 0.02), 1.0)
-        self._clock += feed * cfg.dt
+                feed = self._limit_feed(self._predicted_tension(), stretching)
+        self._clock += feed * self.config.dt
         return self._clock
+
+    def _limit_feed(self, tension: float, speed: float) -> float:
+        """
+        Return the clock rate (0.02-1) at which ``speed`` [m/s] of stretch keeps the limit.
+
+        A strap that takes the stretch up as a spring of k = EA / r rises at k v,
+        seen ``force_limit_lag`` late: v may be at most (limit - tension) / (k lag).
+        """
+        cfg = self.config
+        if cfg.force_limit_lag <= 0.0 or speed <= 1e-9:
+            return 1.0
+        stiffness = cfg.strap_ea / self._peel_radius
+        allowed = max(self._force_limit() - tension, 0.0) / (stiffness * cfg.force_limit_lag)
+        return min(max(allowed / speed, 0.02), 1.0)
 
     def _force_limit(self) -> float:
         """Return the running goal's max_force, or the configured limit when it gives none."""
