@@ -272,6 +272,7 @@ class ForceLoop:
         self.dropped = {'wrench': 0, 'joint': 0}
         self.tool_rotation: Optional[np.ndarray] = None
         self._q_meas: Optional[np.ndarray] = None
+        self._tip_meas: Optional[np.ndarray] = None   # of _q_meas, computed once per sample
         self._q_time = -math.inf
         self._wrench: Optional[WrenchSample] = None
         self._wrench_time = -math.inf
@@ -308,6 +309,7 @@ class ForceLoop:
             self.dropped['joint'] += 1
             return
         self._q_meas = q
+        self._tip_meas = None
         self._q_time = float(sample.stamp)
 
     def set_bias(self, force: Sequence[float], torque: Sequence[float], frame: str) -> None:
@@ -474,7 +476,7 @@ class ForceLoop:
         force, tension = (self._force_lp, float(np.hypot(*self._force_lp))) \
             if self._force_lp is not None else (np.zeros(2), 0.0)
         beta, _ = beta_and_tension(force)
-        tip = self.arm.tip_plane(self._q_meas) if self._q_meas is not None else np.zeros(2)
+        tip = self._measured_tip()
         torque = np.zeros(3)
         if self._wrench is not None:
             torque = np.asarray(self._wrench.torque) - self.bias_torque
@@ -629,7 +631,7 @@ class ForceLoop:
         return self._execute_cycle(now, t, force, tension)
 
     def _feedback(self, progress: float, tension: float) -> Feedback:
-        tip = self.arm.tip_plane(self._q_meas) if self._q_meas is not None else np.zeros(2)
+        tip = self._measured_tip()
         return Feedback(tip, tension, progress)
 
     def _pretension_cycle(self, now: float, t: float, tension: float) -> CycleOutput:
@@ -859,16 +861,24 @@ class ForceLoop:
         lag behind the commands (transport, the arm's tracking): the tip owes
         ``tip(q_command) - tip(q_measured)``, and its part along the strap
         stretches a strap that does not peel by that much more, at k = EA / r.
-        Only the peel's clock uses it: stopping on it would stop peels that peel
-        (in the ROS graph, one at 3.7 N).
+        Only the clocks use it (peels over half the limit, rotations): stopping
+        on it would stop peels that peel (in the ROS graph, one at 3.7 N).
         """
         tension = self._raw_tension
         out = self._last_good_direction
         if out is None or self._q_cmd is None or self._q_meas is None:
             return tension
-        owed = self.arm.tip_plane(self._q_cmd) - self.arm.tip_plane(self._q_meas)
+        owed = self.arm.tip_plane(self._q_cmd) - self._measured_tip()
         stretch = max(float(np.dot(owed, out)), 0.0)
         return tension + self.config.strap_ea / self._peel_radius * stretch
+
+    def _measured_tip(self) -> np.ndarray:
+        """Return the tip of the latest joint state (zeros before one), once per sample."""
+        if self._q_meas is None:
+            return np.zeros(2)
+        if self._tip_meas is None:
+            self._tip_meas = self.arm.tip_plane(self._q_meas)
+        return self._tip_meas.copy()
 
     def _settled(self) -> bool:
         """Return True when the joint command has caught up with the IK solution."""
