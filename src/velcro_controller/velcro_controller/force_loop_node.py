@@ -3,7 +3,7 @@
 The tautness force loop node: serves ExecutePrimitive and commands joint positions.
 
 Subscribes ``/force_torque_sensor_broadcaster/wrench`` and ``/joint_states``
-(sensor QoS), publishes ``/forward_position_controller/commands``
+(best effort, the newest sample only), publishes ``/forward_position_controller/commands``
 (Float64MultiArray in ``joints`` order, as ros2_control's forward command
 controller takes them) and ``/velcro/wrench_bias`` (the tare, transient
 local), and serves ``/velcro/execute_primitive``.  A timer at
@@ -19,8 +19,7 @@ from typing import Optional
 from geometry_msgs.msg import WrenchStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
-from rclpy.qos import (
-    qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -37,6 +36,9 @@ STARVED = 0.9          # warn when a primitive's cycles come below this share of
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+# The cycle reads the newest sample only: a queue would cost a late loop a callback per
+# stale sample just when it has the least time (best effort: reliable publishers match).
+NEWEST = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
 FEEDBACK_PERIOD = 0.1   # s
 INPUT_WAIT = 5.0        # s: a first goal waits this long for the arm's first samples
 
@@ -78,9 +80,8 @@ class ForceLoopNode(Node):
             Float64MultiArray, '/forward_position_controller/commands', RELIABLE)
         self.bias_pub = self.create_publisher(WrenchStamped, '/velcro/wrench_bias', LATCHED)
         self.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
-                                 self._on_wrench, qos_profile_sensor_data)
-        self.create_subscription(JointState, '/joint_states', self._on_joints,
-                                 qos_profile_sensor_data)
+                                 self._on_wrench, NEWEST)
+        self.create_subscription(JointState, '/joint_states', self._on_joints, NEWEST)
         self.tare_client = (self.create_client(Trigger, self.config.tare_service)
                             if self.config.tare_service else None)
         self.create_timer(1.0 / self.config.control_rate, self._cycle)

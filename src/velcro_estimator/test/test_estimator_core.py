@@ -100,6 +100,21 @@ def test_invalid_samples_are_dropped_and_counted(arm):
     np.testing.assert_array_equal(core.q, Q0)      # the last good joint state is kept
 
 
+def test_only_dwell_samples_and_the_paths_rate_are_wanted(arm):
+    """The node decodes a joint state only for a wanted wrench sample (the rest are many)."""
+    from velcro_estimator.estimator_core import PATH_RATE
+    core = make_core(arm)
+    assert core.wants_sample(0.0)                 # a taut path sample is due
+    core.on_wrench(0.0, 'tool0', tool_force(arm, 2.0, PHI_TRUE + math.pi))
+    assert not core.wants_sample(0.5 / PATH_RATE)  # the path keeps PATH_RATE a second
+    assert core.wants_sample(1.0 / PATH_RATE)
+    core.request(0.001, 1, INITIALIZE, None)
+    assert not core.wants_sample(0.0005)          # before the step's start: the path's
+    assert core.wants_sample(0.001)               # the dwell takes every sample
+    off = make_core(arm, rotation_path_fit=False)
+    assert not off.wants_sample(0.0)              # no path fit: dwells only
+
+
 def test_a_dwell_without_samples_times_out(arm):
     core = make_core(arm)
     core.request(0.0, 1, INITIALIZE, None)

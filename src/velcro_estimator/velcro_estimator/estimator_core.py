@@ -152,14 +152,9 @@ class EstimatorCore:
             self.dropped['wrench'] += 1
             return False
         request = self.pending
-        if self.q is None:
+        if self.q is None or not self.wants_sample(now):
             return True
         in_dwell = request is not None and now >= request.start
-        on_path = not in_dwell and (self.config.rotation_path_fit
-                                    or self.pf.config.peel_force_bound) and \
-            now - self._path_time >= 1.0 / PATH_RATE
-        if not (in_dwell or on_path):
-            return True
         try:
             plane_force = self.arm.force_in_plane(
                 self.q, frame, force - self.bias.get(frame, np.zeros(3)))
@@ -180,6 +175,14 @@ class EstimatorCore:
                     np.array([tip[0], tip[1], tension]))
                 self._path_time = now
         return True
+
+    def wants_sample(self, now: float) -> bool:
+        """Return True if a wrench sample stamped ``now`` would be used (dwell or path)."""
+        request = self.pending
+        if request is not None and now >= request.start:
+            return True
+        return (self.config.rotation_path_fit or self.pf.config.peel_force_bound) and \
+            now - self._path_time >= 1.0 / PATH_RATE
 
     # -- requests --------------------------------------------------------------------------
     def request(self, now: float, seq: int, mode: int, action: Optional[Action],

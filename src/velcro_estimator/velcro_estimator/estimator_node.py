@@ -11,16 +11,24 @@ amcl_pose), ``/velcro/particle_cloud`` (best effort) and
 ``/velcro/particle_poses`` (PoseArray in base_frame, for stock RViz).
 Service ``~/reinitialize`` (std_srvs/Trigger) re-initializes the filter from
 a fresh dwell.  The logic is :class:`velcro_estimator.estimator_core.EstimatorCore`.
+
+The sensors arrive at the arm's rate (500 Hz), and most samples are not used
+(outside dwells, the rotation's path keeps 200 a second): a joint state is
+kept serialized and decoded only when a wrench sample is used, and a dwell is
+finished by the sample that completes it (a slow timer only catches a sensor
+that stopped).
 """
 
 from dataclasses import replace
 import threading
+from typing import Optional
 
 from geometry_msgs.msg import Pose, PoseArray, WrenchStamped
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from velcro_estimator import conversions
@@ -37,7 +45,7 @@ LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 BEST_EFFORT = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
-POLL_PERIOD = 0.005   # s: how often a running dwell is checked
+TIMEOUT_PERIOD = 0.05   # s: how often a dwell without samples is checked for its timeout
 
 
 class EstimatorNode(Node):
@@ -62,11 +70,12 @@ class EstimatorNode(Node):
         self.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
                                  self._on_wrench, qos_profile_sensor_data)
         self.create_subscription(JointState, '/joint_states', self._on_joint_state,
-                                 qos_profile_sensor_data)
+                                 qos_profile_sensor_data, raw=True)
+        self._joint_state: Optional[bytes] = None    # the newest, not decoded yet
         self.create_subscription(WrenchStamped, '/velcro/wrench_bias', self._on_bias, LATCHED)
         self.create_subscription(FilterStep, '/velcro/filter_step', self._on_step, RELIABLE)
         self.create_service(Trigger, '~/reinitialize', self._on_reinitialize)
-        self.create_timer(POLL_PERIOD, self._poll)
+        self.create_timer(TIMEOUT_PERIOD, self._poll)
         self.reported = dict(self.core.dropped)
         self.get_logger().info(
             f'estimating with {self.filter_config.num_particles} particles; plane frame '
@@ -87,12 +96,17 @@ class EstimatorNode(Node):
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f = msg.wrench.force
+        stamp = self._stamp(msg.header)
         with self.lock:
-            self.core.on_wrench(self._stamp(msg.header), msg.header.frame_id, (f.x, f.y, f.z))
+            if self._joint_state is not None and self.core.wants_sample(stamp):
+                joints = deserialize_message(self._joint_state, JointState)
+                self._joint_state = None
+                self.core.on_joint_state(list(joints.name), list(joints.position))
+            self.core.on_wrench(stamp, msg.header.frame_id, (f.x, f.y, f.z))
+        self._poll()
 
-    def _on_joint_state(self, msg: JointState) -> None:
-        with self.lock:
-            self.core.on_joint_state(list(msg.name), list(msg.position))
+    def _on_joint_state(self, data: bytes) -> None:
+        self._joint_state = data
 
     def _on_bias(self, msg: WrenchStamped) -> None:
         f = msg.wrench.force

@@ -22,7 +22,7 @@ from ament_index_python.packages import get_package_share_directory, PackageNotF
 from geometry_msgs.msg import Point, WrenchStamped
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from velcro_estimator.geometry import GeometryConfig
@@ -58,8 +58,10 @@ class SimNode(Node):
             WrenchStamped, '/force_torque_sensor_broadcaster/wrench', reliable)
         self.state_pub = self.create_publisher(StrapState, '/velcro/strap_state', reliable)
         self.marker_pub = self.create_publisher(MarkerArray, '/velcro/markers', reliable)
+        # The arm tracks the newest target (positions, not increments): no queue.
+        newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Float64MultiArray, '/forward_position_controller/commands',
-                                 self._on_command, qos_profile_sensor_data)
+                                 self._on_command, newest)
         self.period = 1.0 / self.config.rate
         self._state_every = max(1, round(self.config.rate / self.config.state_rate))
         self._marker_every = max(1, round(self.config.rate / self.config.marker_rate))
