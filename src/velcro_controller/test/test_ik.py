@@ -57,6 +57,33 @@ def test_warm_started_tracking_takes_few_iterations(arm, solver):
     assert max(iterations) <= 2
 
 
+def test_a_warm_start_reuses_the_previous_solutions_evaluation(arm, monkeypatch):
+    """Tracking evaluates the model once per step fewer, with the same solutions."""
+    import pinocchio
+    calls = []
+    original = pinocchio.computeJointJacobians
+    monkeypatch.setattr(pinocchio, 'computeJointJacobians',
+                        lambda *a: calls.append(1) or original(*a))
+    cached, fresh = IKSolver(arm), IKSolver(arm)
+    rotation = cached.tool_rotation_base()
+    start = _base_axis(arm) + np.array([0.0, 0.5])
+    q = q_fresh = seed_configuration(arm, start, solver=fresh)
+    evaluations = iterations = 0
+    for k in range(1, 50):
+        xy = start + np.array([2e-4 * k, 0.0])
+        calls.clear()
+        result = cached.solve_plane(xy, rotation, q)
+        evaluations += len(calls)
+        iterations += result.iterations
+        fresh._last = None                       # the same solver without the reuse
+        reference = fresh.solve_plane(xy, rotation, q_fresh)
+        np.testing.assert_array_equal(result.q, reference.q)
+        q, q_fresh = result.q, reference.q
+    # One evaluation per iteration (without the reuse: one more per solve), and one for the
+    # first start, which another solver found.
+    assert iterations > 0 and evaluations == iterations + 1
+
+
 def test_unreachable_target_reports_failure(arm, solver):
     rotation = solver.tool_rotation_base()
     far = _base_axis(arm) + np.array([2.0, 0.0])

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 import pinocchio as pin
@@ -80,6 +80,9 @@ class IKSolver:
         # Limits with a small margin, so a clipped solution is strictly inside.
         self._lower = arm.lower + 1e-6
         self._upper = arm.upper - 1e-6
+        # The last evaluation (q, (tip, rotation, Jacobian)): a warm start from the previous
+        # solution (every control cycle) begins where that solution's check left off.
+        self._last: Optional[Tuple[np.ndarray, tuple]] = None
 
     def tool_rotation_base(self, tool_rotation_plane: Optional[np.ndarray] = None) -> np.ndarray:
         """Return the tool orientation in base_frame of one given relative to the plane."""
@@ -87,6 +90,9 @@ class IKSolver:
         return self.arm.plane.rotation @ np.asarray(rel, dtype=float)
 
     def _pose_and_jacobian(self, q_cmd: np.ndarray):
+        last = self._last
+        if last is not None and np.array_equal(last[0], q_cmd):
+            return last[1]
         arm = self.arm
         model, data = arm.model, self._data
         q = arm.to_pinocchio(q_cmd)
@@ -105,6 +111,7 @@ class IKSolver:
         tip_b = rb @ (tip_w - base.translation)
         rot_b = rb @ rotation_w
         full = np.vstack([rb @ full[:3], rb @ full[3:]])
+        self._last = (np.array(q_cmd, dtype=float), (tip_b, rot_b, full))
         return tip_b, rot_b, full
 
     def errors(self, q_cmd: np.ndarray, target_base: np.ndarray, rotation_base: np.ndarray):
