@@ -14,7 +14,7 @@ velcro_force_loop:
     path_velocity: 0.25                  # tangential tip velocity limit (URScript movel's default) [m/s]
     rotation_rate: 0.75                  # angular rate limit of a rotation (the loop tracks hinge error x rate; 1.0 failed a corner) [rad/s]
     path_acceleration: 1.2               # tangential tip acceleration limit (URScript movel's default) [m/s^2]
-    path_jerk: 20.0                      # tangential tip jerk limit (60: 6-7 % shorter episodes, rotations under 99 % taut in 1 of 15) [m/s^3]
+    path_jerk: 100.0                     # tangential tip jerk limit (1.2 m/s^2 in 12 ms; 20: 5-11 % longer episodes, as taut) [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]
     retension_speed: 0.01                # pull-out after a slack peel; top speed of a mid-primitive slack search [m/s]
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]

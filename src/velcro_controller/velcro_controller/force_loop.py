@@ -102,8 +102,8 @@ class ForceLoopConfig:
                                  'a corner) [rad/s]', low=0.01, high=10.0)
     path_acceleration: float = param(1.2, "tangential tip acceleration limit (URScript movel's "
                                      'default) [m/s^2]', low=1e-3, high=20.0)
-    path_jerk: float = param(20.0, 'tangential tip jerk limit (60: 6-7 % shorter episodes, '
-                             'rotations under 99 % taut in 1 of 15) [m/s^3]', low=1e-2,
+    path_jerk: float = param(100.0, 'tangential tip jerk limit (1.2 m/s^2 within 12 ms; at '
+                             '20 episodes took 5-11 % longer, no tauter) [m/s^3]', low=1e-2,
                              high=1000.0)
     pretension_speed: float = param(0.002, 'tip speed while pulling until taut [m/s]',
                                     low=1e-4, high=0.2)
