@@ -14,9 +14,9 @@ a fresh dwell.  The logic is :class:`velcro_estimator.estimator_core.EstimatorCo
 
 The sensors arrive at the arm's rate (500 Hz), and most samples are not used
 (outside dwells, the rotation's path keeps 200 a second): a joint state is
-kept serialized and decoded only when a wrench sample is used, and a dwell is
-finished by the sample that completes it (a slow timer only catches a sensor
-that stopped).
+kept serialized and decoded (and checked: an invalid one is dropped and
+counted) only when a wrench sample is used, and a dwell is finished by the
+sample that completes it (a slow timer only catches a sensor that stopped).
 """
 
 from dataclasses import replace
