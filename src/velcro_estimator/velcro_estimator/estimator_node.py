@@ -143,8 +143,9 @@ class EstimatorNode(Node):
             except (InvalidObservation, ValueError) as err:
                 self.get_logger().error(f'filter step failed: {err}')
                 return
-            dropped = dict(self.core.dropped)
-        if dropped != self.reported:
+            # Now on every wrench sample: copy the counts only when they changed.
+            dropped = dict(self.core.dropped) if self.core.dropped != self.reported else None
+        if dropped is not None:
             self.get_logger().warn(f'dropped invalid samples so far: {dropped}')
             self.reported = dropped
         if done is None:
