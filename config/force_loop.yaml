@@ -3,12 +3,12 @@
 velcro_force_loop:
   ros__parameters:
     control_rate: 500.0                  # control cycles per second [Hz]
-    tension_threshold: 0.3               # tautness threshold of the in-plane tension [N]
+    tension_threshold: 0.3               # tautness threshold of the in-plane tension; the tare raises it over the noise it measures [N]
     target_tension: 1.5                  # regulated tension in rotations and pretension: over slack by the loop's error, under the shallowest peel force [N]
     max_tension: 30.0                    # abort above this tension (goal max_force = 0) [N]
     lowpass_cutoff: 20.0                 # cutoff of the tension low-pass [Hz]
     direction_cutoff: 2.0                # cutoff of the strap-direction low-pass the regulation moves along [Hz]
-    tare_samples: 100                    # wrench samples averaged into the bias
+    tare_samples: 100                    # wrench samples averaged into the bias and the noise estimate
     tare_service: ''                     # std_srvs/Trigger tare service of the driver (e.g. /io_and_status_controller/zero_ftsensor); empty: average
     stale_timeout: 0.05                  # input older than this stops the primitive [s]
     path_velocity: 0.25                  # tangential tip velocity limit (URScript movel's default) [m/s]

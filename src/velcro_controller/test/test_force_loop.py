@@ -66,9 +66,12 @@ class Rig:
     ``period``: wall time between cycles in control periods (> 1: a starved loop).
     """
 
-    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0, ea=EA, period=1.0):
+    def __init__(self, slack=0.002, delay=2, config=None, r=0.1, lag=0.0, ea=EA, period=1.0,
+                 noise=0.0):
         self.lag = lag          # s: first-order lag of the joints after the delay
         self.period = period
+        self.noise = noise      # N: white noise per force axis (seeded)
+        self.rng = np.random.default_rng(5)
         self.arm = ArmModel(GeometryConfig())
         self.config = config or ForceLoopConfig(strap_ea=ea)
         self.loop = ForceLoop(self.config, self.arm)
@@ -87,7 +90,8 @@ class Rig:
         d = self.strap.hinge - tip
         f_plane = tension * d / max(np.linalg.norm(d), 1e-12)
         rotation, _ = self.arm.frame_pose(self.q)
-        return rotation.T @ self.arm.plane.vector_to_base(f_plane) + BIAS
+        return (rotation.T @ self.arm.plane.vector_to_base(f_plane) + BIAS
+                + self.rng.normal(0.0, self.noise, 3))
 
     def step(self, wrench=True, joints=True, bad=None):
         self.t += self.config.dt * self.period
@@ -124,7 +128,9 @@ class Rig:
 def _pretension(rig):
     result = rig.run(Goal(PRETENSION, alpha=math.pi / 2))
     assert result.success, result.reason
-    np.testing.assert_allclose(rig.loop.bias_force, BIAS, atol=1e-9)
+    # The mean of tare_samples noisy samples: within 4 standard errors.
+    tol = 1e-9 + 4.0 * rig.noise / math.sqrt(rig.config.tare_samples)
+    np.testing.assert_allclose(rig.loop.bias_force, BIAS, atol=tol)
     return result
 
 
@@ -598,3 +604,68 @@ def test_a_noise_spike_on_a_slack_strap_does_not_throw_the_tip():
     # (adopting the spike: it swings back by 3 deg and 13 mm towards the hinge).
     assert min(np.diff(bearing)) > -0.05
     assert min(radius) > radius[0] - 0.001
+
+
+@pytest.mark.parametrize('noise', [0.2, 0.5, 1.0])
+def test_the_tare_measures_the_sensor_noise_and_raises_the_threshold_over_it(noise):
+    # The tare's in-plane spread is the noise per axis (within 20 %: 100 samples, the
+    # larger of two axes); the threshold stays the configured one at a realistic 0.2 N
+    # and rises over the low-pass's noise floor above it.
+    rig = Rig(slack=0.003, noise=noise)
+    result = _pretension(rig)
+    assert result.taut
+    assert abs(rig.loop.noise_std - noise) < 0.2 * noise
+    assert (rig.loop.taut_threshold == rig.config.tension_threshold) == (noise <= 0.2)
+    assert rig.loop.taut_threshold < rig.config.target_tension
+
+
+def test_a_driver_tare_measures_the_noise_too():
+    rig = Rig(slack=0.003, noise=0.5)
+    rig.step()
+    rig.loop.set_bias(BIAS, np.zeros(3), 'tool0')          # as after zero_ftsensor
+    assert rig.loop.start(Goal(PRETENSION, alpha=math.pi / 2), rig.t, tare=False) is None
+    result = rig.finish()
+    assert result.success and result.taut
+    np.testing.assert_array_equal(rig.loop.bias_force, BIAS)
+    assert abs(rig.loop.noise_std - 0.5) < 0.1
+
+
+def test_a_sensor_too_noisy_for_the_target_tension_stops_at_the_tare():
+    # 1.5 N of noise per axis: the low-pass's floor (4 x 0.35 x 1.5 = 2.1 N) is over
+    # the 1.5 N target, so the loop could not tell taut from slack.
+    rig = Rig(slack=0.003, noise=1.5)
+    start = rig.arm.tip_plane(rig.q)
+    result = rig.run(Goal(PRETENSION, alpha=math.pi / 2))
+    assert not result.success and result.reason == 'sensor_noise'
+    assert np.linalg.norm(rig.arm.tip_plane(rig.q) - start) < 1e-9
+
+
+@pytest.mark.parametrize('when', ['peel', 'rotation'])
+def test_a_strap_that_comes_off_under_sensor_noise_is_detached(when):
+    # 0.5 N per axis (a noisy F/T sensor): with the configured 0.3 N threshold the
+    # low-passed noise of a strap that came off reads taut a quarter of the time and
+    # the primitive ended 'taut' on it, so the episode went on pulling at nothing.
+    rig = Rig(noise=0.5)
+    _pretension(rig)
+    rig.step()
+    goal = (Goal(PEELING, alpha=math.radians(90.0), distance=0.01) if when == 'peel' else
+            Goal(NON_PEELING, delta_phi=math.radians(20.0), hinge=tuple(rig.strap.hinge)))
+    assert rig.loop.start(goal, rig.t) is None
+    out = rig.step()
+    while out.feedback is None or out.feedback.progress < 0.5:     # half-way, attached
+        assert out.result is None
+        out = rig.step()
+    rig.strap.r = 10.0                   # the strap came off: nothing pulls any more
+    result = rig.finish()
+    assert result.success and result.detached and not result.taut
+
+
+def test_a_taut_strap_under_sensor_noise_ends_its_rotation_taut():
+    rig = Rig(noise=0.5)
+    _pretension(rig)
+    r0 = rig.strap.r
+    goal = Goal(NON_PEELING, delta_phi=math.radians(-30.0), hinge=tuple(rig.strap.hinge))
+    result = rig.run(goal)
+    assert result.success and result.taut and not result.detached
+    assert rig.strap.r - r0 < 0.002                 # peeled <= 2 mm
+    assert min(rig.tensions[-200:]) > 0.0           # never slack in the last 0.4 s

@@ -33,7 +33,10 @@ the joint limits all advance one control period per cycle: a loop starved of
 CPU (cycles coming late) moves slower in wall time, never ahead of its own
 regulation.
 
-States: idle (hold), tare (average wrench samples -> bias), pretension
+States: idle (hold), tare (average wrench samples -> bias, unless a driver
+service tared; their spread -> the sensor noise, over whose floor the
+tautness threshold is raised, so that a slack strap does not read taut on
+noise alone, e.g. once its end is off), pretension
 (pull along alpha until the tension reaches the target), execute, retension
 (after a peel, or a rotation that held the strap taut, ending slack: pull out
 along the last strap direction; no tension -> detached if the strap was held
@@ -44,7 +47,8 @@ late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
 queued meanwhile arrive next); tension over the limit (the latest sample's,
 unfiltered) relieves and aborts ('force_limit'); an unreachable path is refused
 before moving ('unreachable'); IK failure mid-way holds ('ik_failed'); cancel
-holds ('canceled').
+holds ('canceled'); a tare whose noise floor reaches ``target_tension`` ends the
+pretension ('sensor_noise').
 """
 
 from __future__ import annotations
@@ -58,11 +62,14 @@ import numpy as np
 from velcro_controller.ik import IKSolver
 from velcro_controller.peeling_loop import FORCE_LIMIT
 from velcro_controller.tip_trajectory import PathLimits, TipTrajectory
-from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
+from velcro_estimator.arm_kinematics import (
+    ArmModel, beta_and_tension, largest_sigma, MissingJoint, noise_floor)
 from velcro_estimator.hinge_track import rotate_planar
 from velcro_estimator.params import check_ranges, param
 
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2
+#: The reason of a pretension whose tare found the sensor too noisy for target_tension.
+SENSOR_NOISE = 'sensor_noise'
 #: A late cycle holds instead of aborting on old samples, for at most this many stale_timeouts.
 STALE_GRACE = 2.0
 #: A peel's tension that falls below this fraction of its peak within the end hold let go.
@@ -78,7 +85,8 @@ class ForceLoopConfig:
     """The force loop's parameters (SI units; config/force_loop.yaml)."""
 
     control_rate: float = param(500.0, 'control cycles per second [Hz]', low=50.0, high=2000.0)
-    tension_threshold: float = param(0.3, 'tautness threshold of the in-plane tension [N]',
+    tension_threshold: float = param(0.3, 'tautness threshold of the in-plane tension; the '
+                                     'tare raises it over the noise it measures [N]',
                                      low=0.01, high=20.0)
     target_tension: float = param(1.5, 'regulated tension in rotations and pretension: '
                                   "over slack by the loop's tracking error, under the peel "
@@ -90,7 +98,8 @@ class ForceLoopConfig:
                                   high=500.0)
     direction_cutoff: float = param(2.0, 'cutoff of the strap-direction low-pass the '
                                     'regulation moves along [Hz]', low=0.05, high=500.0)
-    tare_samples: int = param(100, 'wrench samples averaged into the bias', low=1, high=100000)
+    tare_samples: int = param(100, 'wrench samples averaged into the bias and the noise '
+                              'estimate', low=1, high=100000)
     tare_service: str = param('', 'std_srvs/Trigger tare service of the driver (e.g. '
                               '/io_and_status_controller/zero_ftsensor); empty: average')
     stale_timeout: float = param(0.05, 'input older than this stops the primitive [s]',
@@ -269,6 +278,8 @@ class ForceLoop:
         self.bias_torque = np.zeros(3)
         self.bias_frame = ''
         self.bias_ready = False
+        self.noise_std = 0.0                # in-plane sensor noise per axis, measured at the tare
+        self.taut_threshold = config.tension_threshold
         self.dropped = {'wrench': 0, 'joint': 0}
         self.tool_rotation: Optional[np.ndarray] = None
         self._q_meas: Optional[np.ndarray] = None
@@ -355,7 +366,9 @@ class ForceLoop:
         self._done_reason: Optional[str] = None
         self._new_wrench = False
         self._tare_sum = np.zeros(6)
+        self._tare_planar = np.zeros((3, 3))     # moments of the in-plane force: 1, f, f f^T
         self._tare_count = 0
+        self._tare_bias = True
         self._pending: Optional[Result] = None
         self._relaxing = False
         self._above = 0
@@ -424,7 +437,9 @@ class ForceLoop:
         self._traj = traj
         self._t0 = now
         if goal.type == PRETENSION:
-            self.state = TARE if tare else PRETENSIONING
+            # The tare window also measures the sensor's noise, whoever sets the bias.
+            self.state = TARE
+            self._tare_bias = tare
             if not tare and not self.bias_ready:
                 self.set_bias(np.zeros(3), np.zeros(3), self._wrench.frame)
         else:
@@ -472,6 +487,19 @@ class ForceLoop:
             return None, 0.0
         return self._force_lp, float(np.hypot(*self._force_lp))
 
+    def set_noise(self, std: float) -> None:
+        """
+        Set the in-plane sensor noise per axis [N] (the tare measures it), and the threshold.
+
+        The low-pass of white noise of sigma per sample has a sigma of
+        ``sqrt(a / (2 - a))`` times that (a its smoothing factor); a slack strap
+        must not read taut on it (:func:`noise_floor`).
+        """
+        self.noise_std = float(std)
+        a = 1.0 - math.exp(-2.0 * math.pi * self.config.lowpass_cutoff * self.config.dt)
+        self.taut_threshold = max(self.config.tension_threshold,
+                                  noise_floor(self.noise_std * math.sqrt(a / (2.0 - a))))
+
     def _result(self, success: bool, reason: str, detached: bool = False) -> Result:
         force, tension = (self._force_lp, float(np.hypot(*self._force_lp))) \
             if self._force_lp is not None else (np.zeros(2), 0.0)
@@ -481,7 +509,7 @@ class ForceLoop:
         if self._wrench is not None:
             torque = np.asarray(self._wrench.torque) - self.bias_torque
         return Result(success, reason, detached, tip, np.array([force[0], force[1], 0.0]),
-                      torque, beta, tension, tension > self.config.tension_threshold,
+                      torque, beta, tension, tension > self.taut_threshold,
                       self._max_tension,
                       self._taut_cycles / self._cycles if self._cycles else 0.0,
                       self._executed, self._cycles)
@@ -542,7 +570,7 @@ class ForceLoop:
             self._bearing = bearing
         if last is None:
             last = self._geometric_direction(tip)
-        if force is not None and tension > self.config.tension_threshold:
+        if force is not None and tension > self.taut_threshold:
             a = 1.0 - math.exp(-2.0 * math.pi * self.config.direction_cutoff * self.config.dt)
             blended = last + a * (-force / tension - last)
             last = blended / max(np.linalg.norm(blended), 1e-12)
@@ -586,15 +614,24 @@ class ForceLoop:
             w = self._wrench
             if wrench is not None and w is not None and w.stamp == wrench.stamp:
                 self._tare_sum += np.concatenate([w.force, w.torque])
+                planar = np.concatenate([[1.0], self.arm.force_in_plane(self._q_meas, w.frame,
+                                                                        w.force)])
+                self._tare_planar += np.outer(planar, planar)
                 self._tare_count += 1
             if self._tare_count >= cfg.tare_samples:
-                mean = self._tare_sum / self._tare_count
-                self.set_bias(mean[:3], mean[3:], w.frame)
+                if self._tare_bias:
+                    mean = self._tare_sum / self._tare_count
+                    self.set_bias(mean[:3], mean[3:], w.frame)
+                m = self._tare_planar / self._tare_count
+                self.set_noise(largest_sigma(m[1:, 1:] - np.outer(m[0, 1:], m[0, 1:])))
+                if self.taut_threshold >= cfg.target_tension:
+                    # Noise alone would read as taut at the tension the loop regulates.
+                    return CycleOutput(self._hold(), self._finish(False, SENSOR_NOISE), None)
                 self.state = PRETENSIONING
                 self._t0 = now
             return CycleOutput(self._hold(), None, self._feedback(0.0, tension))
         self._cycles += 1
-        if tension > cfg.tension_threshold:
+        if tension > self.taut_threshold:
             self._taut_cycles += 1
         self._max_tension = max(self._max_tension, tension)
         limit = self._force_limit()
@@ -652,7 +689,7 @@ class ForceLoop:
 
     def _retension_cycle(self, now: float, t: float, force, tension: float) -> CycleOutput:
         cfg = self.config
-        if tension > cfg.tension_threshold:
+        if tension > self.taut_threshold:
             # Stop pulling; taut for a hold, not on the tail of a tension letting go.
             self._above += 1
             done = self._finish(True, '') if self._above * cfg.dt >= cfg.pretension_hold \
@@ -707,7 +744,7 @@ class ForceLoop:
             rate = max(rate, 0.0)
         limit = cfg.relax_rate if self._relaxing else cfg.regulation_rate
         rate = min(max(rate, -limit), limit)
-        if tension < cfg.tension_threshold:
+        if tension < self.taut_threshold:
             # Slack: nothing pulls back, so the stiffness-scheduled gain is meaningless;
             # search outwards until the strap is taut again.
             self._taut_since = None
@@ -728,7 +765,7 @@ class ForceLoop:
         if q is None:
             return CycleOutput(self._hold(), self._finish(False, 'ik_failed'), None)
         if progress >= 1.0 and t >= self._traj.duration:
-            if goal.type == PEELING and tension <= cfg.tension_threshold:
+            if goal.type == PEELING and tension <= self.taut_threshold:
                 return self._start_retension(q, out, tension)
             # End taut, so the estimator's dwell sees a strap it can measure: a rotation
             # about a wrong hinge may end slack or pulled; the regulation goes on until the
@@ -736,10 +773,10 @@ class ForceLoop:
             if goal.type == NON_PEELING:
                 # Half-way between the threshold and the target at least: a strap that
                 # ends barely taut goes slack in the dwell as the arm catches up.
-                margin = 0.5 * (cfg.target_tension - cfg.tension_threshold)
+                margin = 0.5 * (cfg.target_tension - self.taut_threshold)
                 in_band = abs(tension - cfg.target_tension) <= margin
             else:
-                in_band = tension > cfg.tension_threshold
+                in_band = tension > self.taut_threshold
             self._above = self._above + 1 if in_band else 0
             self._hold_peak = max(self._hold_peak, tension) if self._above > 1 else tension
             held = self._above * cfg.dt >= cfg.pretension_hold
@@ -748,7 +785,7 @@ class ForceLoop:
                 # within the hold is letting go (the end of the strap peeled off).
                 return self._start_retension(q, out, tension)
             if (self._settled() and held) or t > self._traj.duration + cfg.settle_timeout:
-                if goal.type == NON_PEELING and tension <= cfg.tension_threshold \
+                if goal.type == NON_PEELING and tension <= self.taut_threshold \
                         and self._held_taut:
                     # Slack after it held the strap: its end may have peeled off in the
                     # turn (the peel angle changes under the relaxing tension).

@@ -76,6 +76,7 @@ class ForceLoopNode(Node):
         self._busy_until = 0.0
         self.feedback_time = 0.0
         self.bias_published = False
+        self.logged_noise = 0.0
         self.command_pub = self.create_publisher(
             Float64MultiArray, '/forward_position_controller/commands', RELIABLE)
         self.bias_pub = self.create_publisher(WrenchStamped, '/velcro/wrench_bias', LATCHED)
@@ -102,10 +103,12 @@ class ForceLoopNode(Node):
             raise ValueError('control_rate applies at start-up only')
         bias = (self.loop.bias_force, self.loop.bias_torque, self.loop.bias_frame)
         ready = self.loop.bias_ready
+        noise = self.loop.noise_std
         self.config = config
         self.loop = ForceLoop(config, self.arm)
         if ready:
             self.loop.set_bias(*bias)
+        self.loop.set_noise(noise)
 
     # -- inputs and the control cycle ------------------------------------------------------
     def _on_wrench(self, msg: WrenchStamped) -> None:
@@ -132,6 +135,11 @@ class ForceLoopNode(Node):
             self.command_pub.publish(Float64MultiArray(data=[float(v) for v in out.q_command]))
         if self.loop.bias_ready and not self.bias_published:
             self._publish_bias()
+        if self.loop.noise_std != self.logged_noise:
+            self.logged_noise = self.loop.noise_std
+            self.get_logger().info(f'tare: sensor noise {self.logged_noise:.3f} N per axis in '
+                                   f'the plane, tautness threshold '
+                                   f'{self.loop.taut_threshold:.2f} N')
         if out.feedback is not None and self.active is not None \
                 and now - self.feedback_time > FEEDBACK_PERIOD:
             self.feedback_time = now

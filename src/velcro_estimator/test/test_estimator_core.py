@@ -169,3 +169,19 @@ def test_a_dwell_reports_the_standard_error_of_its_beta(arm, tension):
     # within 20 % (the sample std of 400 draws, and the plane's tilt in the tool frame).
     expected = 0.2 / math.sqrt(400) / tension
     assert done.observation.beta_std == pytest.approx(expected, rel=0.2)
+
+
+def test_a_slack_dwell_does_not_read_taut_on_sensor_noise(arm):
+    # 1 N per axis, 40 samples: the mean of a slack strap's noise is 0.16 N per axis and
+    # crosses the 0.3 N threshold in one dwell of six; the dwell's own spread sets the
+    # floor it must clear (4 standard errors). A taut 1.5 N strap still reads taut.
+    read_taut = {0.0: 0, 1.5: 0}
+    for seed in range(20):
+        for tension in read_taut:
+            core = make_core(arm)
+            core.request(0.0, 1, INITIALIZE, None)
+            core.poll(feed(core, arm, 0.0))
+            core.request(1.0, 2, UPDATE, Action(0.0, 0.0, 1, 0.0), ('F1', 'F2'))
+            done = core.poll(feed(core, arm, 1.0, tension=tension, noise=1.0, seed=seed))
+            read_taut[tension] += done.observation.taut
+    assert read_taut == {0.0: 0, 1.5: 20}

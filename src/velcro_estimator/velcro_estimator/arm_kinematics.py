@@ -133,3 +133,18 @@ def beta_and_tension(force_plane: np.ndarray) -> Tuple[float, float]:
     """Return (beta [rad], tension [N]) of an in-plane force: its angle and magnitude."""
     fx, fy = float(force_plane[0]), float(force_plane[1])
     return math.atan2(fy, fx), math.hypot(fx, fy)
+
+
+#: A slack strap's in-plane noise (Rayleigh) reads over this many of its sigmas with
+#: probability exp(-sigmas^2 / 2) = 3e-4.
+SLACK_NOISE_SIGMAS = 4.0
+
+
+def noise_floor(sigma: float) -> float:
+    """Return the tension [N] a slack strap's noise (``sigma`` per in-plane axis) rarely reads."""
+    return SLACK_NOISE_SIGMAS * float(sigma)
+
+
+def largest_sigma(covariance: np.ndarray) -> float:
+    """Return the largest standard deviation of an in-plane force covariance (2, 2) [N]."""
+    return math.sqrt(max(float(np.linalg.eigvalsh(covariance)[-1]), 0.0))

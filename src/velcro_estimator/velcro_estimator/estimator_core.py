@@ -31,7 +31,8 @@ from typing import Deque, Dict, Optional, Sequence
 
 import numpy as np
 
-from velcro_estimator.arm_kinematics import ArmModel, beta_and_tension, MissingJoint
+from velcro_estimator.arm_kinematics import (
+    ArmModel, beta_and_tension, largest_sigma, MissingJoint, noise_floor)
 from velcro_estimator.filter_step import (
     check_updates, filter_step, initialize, StepObservation)
 from velcro_estimator.hinge_track import executed_rotation
@@ -57,7 +58,8 @@ class EstimatorNodeConfig:
     dwell_timeout: float = param(2.0, 'a dwell without enough samples by then fails [s]',
                                  low=0.01, high=60.0)
     tension_threshold: float = param(0.3, 'tension below which the strap counts as slack '
-                                     "(F1/F2 skipped; as the force loop's) [N]", low=0.0,
+                                     "(F1/F2 skipped; as the force loop's), or below the "
+                                     "dwell mean's noise floor [N]", low=0.0,
                                      high=100.0)
     seed: int = param(0, 'seed of the filter random stream (-1: from the OS)', low=-1,
                       high=2 ** 31 - 1)
@@ -231,7 +233,11 @@ class EstimatorCore:
         # The mean's direction error: the spread across it over sqrt(N), over the tension.
         across = forces @ np.array([-math.sin(beta), math.cos(beta)])
         beta_std = float(np.std(across) / math.sqrt(len(forces)) / max(tension, 1e-9))
-        taut = tension >= cfg.tension_threshold
+        # Taut over the threshold and over the noise floor of the mean (a slack strap's
+        # noise must not read taut).
+        spread = largest_sigma(np.cov(forces.T)) if len(forces) > 1 else 0.0
+        taut = tension >= max(cfg.tension_threshold,
+                              noise_floor(spread / math.sqrt(len(forces))))
         executed = executed_std = peel_tension = None
         action = request.action
         before = self.pf.last_tip if self.pf.initialized else None
