@@ -520,14 +520,31 @@ def test_a_slack_search_in_a_rotation_pulls_along_the_turning_strap():
 def test_a_peel_that_begins_slack_and_finds_no_tension_is_not_detached():
     # A rotation about a wrong hinge can leave the tip centimetres inside the strap's
     # reach: a 1 cm peel and the 2 cm pull-out after it then find no tension, yet the
-    # strap is on.  With no pull felt during the peel that is a slack outcome.
+    # strap is on.  With no pull felt during the peel, nor at the end of the primitive
+    # before it (here: none since the tare), that is a slack outcome.
     rig = Rig()
-    _pretension(rig)
+    rig.step()
+    rig.loop.set_bias(BIAS, np.zeros(3), 'tool0')
     tip = rig.arm.tip_plane(rig.q)
     rig.strap.r = rig.strap.r + 0.04     # 4 cm of slack, still attached
     result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.01))
     assert result.success and not result.detached and not result.taut
     assert np.hypot(*(rig.arm.tip_plane(rig.q) - tip)) > 0.02   # it did search
+
+
+@pytest.mark.parametrize('first', [PEELING, NON_PEELING])
+def test_a_strap_that_comes_off_between_two_primitives_is_detached(first):
+    # The last millimetres peel off after a primitive ended taut (the arm still catching
+    # up with its command), so the next one finds no tension from its first cycle: the
+    # arm held still in between, so that is the strap's end, not slack.
+    rig = Rig()
+    _pretension(rig)
+    peel = Goal(PEELING, alpha=math.radians(90.0), distance=0.01)
+    turn = Goal(NON_PEELING, delta_phi=math.radians(-10.0), hinge=tuple(rig.strap.hinge))
+    assert rig.run(peel).taut
+    rig.strap.r = 10.0
+    result = rig.run(peel if first == PEELING else turn)
+    assert result.success and result.detached and not result.taut
 
 
 def test_invalid_config_and_goal():

@@ -40,7 +40,8 @@ noise alone, e.g. once its end is off), pretension
 (pull along alpha until the tension reaches the target), execute, retension
 (after a peel, or a rotation that held the strap taut, ending slack: pull out
 along the last strap direction; no tension -> detached if the strap was held
-taut during the primitive, else slack),
+taut during the primitive or ended the one before taut, since the arm held
+still in between and only its end coming off slackens it; else slack),
 relieve (after a force-limit stop).  Faults: invalid samples are dropped and
 counted; stale input holds and aborts ('stale_input'; a cycle that itself ran
 late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
@@ -295,6 +296,7 @@ class ForceLoop:
         self._goal: Optional[Goal] = None
         self._last_cycle = -math.inf
         self._stale_since: Optional[float] = None
+        self._ended_taut = False            # the last primitive's result was taut
         self._reset_primitive()
 
     # ----------------------------------------------------------------- inputs
@@ -357,7 +359,7 @@ class ForceLoop:
         self._direction: Optional[np.ndarray] = None
         self._cycles = 0
         self._taut_cycles = 0
-        self._held_taut = False            # taut for a lag in this primitive ('detached' evidence)
+        self._held_taut = False            # taut for a lag ('detached' evidence; see start)
         self._executed = 1.0
         self._max_tension = 0.0
         self._travel = 0.0
@@ -400,6 +402,7 @@ class ForceLoop:
         if goal.type != PRETENSION and not self.bias_ready:
             return Result(False, 'invalid_goal')
         self._reset_primitive()
+        self._held_taut = self._ended_taut and goal.type != PRETENSION
         self._goal = goal
         q = self._q_meas if self._q_cmd is None else self._q_cmd
         if goal.type == PRETENSION or self.tool_rotation is None:
@@ -516,6 +519,7 @@ class ForceLoop:
 
     def _finish(self, success: bool, reason: str, detached: bool = False) -> Result:
         result = self._result(success, reason, detached)
+        self._ended_taut = result.taut
         self.state = IDLE
         self._goal = None
         self._traj = None
