@@ -627,7 +627,8 @@ def test_a_noise_spike_on_a_slack_strap_does_not_throw_the_tip():
 def test_the_tare_measures_the_sensor_noise_and_raises_the_threshold_over_it(noise):
     # The tare's in-plane spread is the noise per axis (within 20 %: 100 samples, the
     # larger of two axes); the threshold stays the configured one at a realistic 0.2 N
-    # and rises over the low-pass's noise floor above it.
+    # (this draw measures 0.204 N: a floor of 0.29 N) and rises over the low-pass's noise
+    # floor above it.
     rig = Rig(slack=0.003, noise=noise)
     result = _pretension(rig)
     assert result.taut
