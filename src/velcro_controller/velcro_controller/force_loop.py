@@ -42,14 +42,15 @@ noise alone, e.g. once its end is off), pretension
 along the last strap direction; no tension -> detached if the strap was held
 taut during the primitive or ended the one before taut, since the arm held
 still in between and only its end coming off slackens it; else slack),
-relieve (after a force-limit stop).  Faults: invalid samples are dropped and
-counted; stale input holds and aborts ('stale_input'; a cycle that itself ran
-late only holds, for a grace of STALE_GRACE x stale_timeout, since the samples
-queued meanwhile arrive next); tension over the limit (the latest sample's,
-unfiltered) relieves and aborts ('force_limit'); an unreachable path is refused
-before moving ('unreachable'); IK failure mid-way holds ('ik_failed'); cancel
-holds ('canceled'); a tare whose noise floor reaches ``target_tension`` ends the
-pretension ('sensor_noise').
+relieve (after a force-limit stop).  Faults: invalid samples (and wrenches in
+a frame the URDF lacks) are dropped and counted; stale input holds and aborts
+('stale_input'; a cycle that itself ran late only holds, for a grace of
+STALE_GRACE x stale_timeout, since the samples queued meanwhile arrive next);
+tension over the limit (the latest sample's, unfiltered) relieves and aborts
+('force_limit'); an unreachable path is refused before moving ('unreachable');
+IK failure mid-way holds ('ik_failed'); cancel holds ('canceled'); a tare
+whose noise floor reaches ``target_tension`` ends the pretension
+('sensor_noise').
 """
 
 from __future__ import annotations
@@ -287,6 +288,7 @@ class ForceLoop:
         self._tip_meas: Optional[np.ndarray] = None   # of _q_meas, computed once per sample
         self._q_time = -math.inf
         self._wrench: Optional[WrenchSample] = None
+        self._known_frame: Optional[str] = None     # the last wrench frame found in the URDF
         self._wrench_time = -math.inf
         self._force_lp: Optional[np.ndarray] = None
         self._raw_tension = 0.0             # of the latest sample, unfiltered (force limit)
@@ -309,6 +311,11 @@ class ForceLoop:
                 np.all(np.isfinite(force)) and np.all(np.isfinite(torque))):
             self.dropped['wrench'] += 1
             return
+        if sample.frame != self._known_frame:
+            if not self.arm.knows_frame(sample.frame):
+                self.dropped['wrench'] += 1       # it could not be rotated into the plane
+                return
+            self._known_frame = sample.frame
         self._wrench = WrenchSample(sample.stamp, sample.frame, force, torque)
         self._wrench_time = float(sample.stamp)
         self._new_wrench = True

@@ -91,6 +91,10 @@ class ArmModel:
         self._forward(q_cmd)
         return self._relative(self.tool_id if frame is None else self._frame_id(frame))
 
+    def knows_frame(self, frame: str) -> bool:
+        """Return True if ``frame`` (a wrench's header frame) is '', the base or a URDF frame."""
+        return frame in ('', self.geometry.base_frame) or bool(self.model.existFrame(frame))
+
     def _frame_id(self, frame: str) -> int:
         if not self.model.existFrame(frame):
             raise ValueError(f'frame {frame!r} is not in {self.urdf}')
