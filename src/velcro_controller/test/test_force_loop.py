@@ -401,41 +401,29 @@ def test_goal_max_force_overrides_the_limit():
     assert result.reason == 'force_limit'
 
 
-def test_nan_wrench_is_dropped_and_counted():
+@pytest.mark.parametrize('bad', ['wrench', 'frame'])
+def test_an_invalid_wrench_is_dropped_and_counted(bad):
+    # NaN, or in a frame the URDF lacks (it cannot be rotated into the plane): the loop
+    # goes on with the good samples between, and stops on stale input without them.
     rig = Rig()
     _pretension(rig)
     rig.step()
     assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.3, hinge=(0.1, 0.0)), rig.t) is None
     for k in range(2000):
-        out = rig.step(bad='wrench' if k % 5 == 0 else None)
-        if out.result is not None:
-            break
-    assert out.result.success, out.result.reason
-    assert rig.loop.dropped['wrench'] > 10
-    bad = JointSample(rig.t, rig.arm.geometry.joints[:-1], rig.q[:-1])
-    rig.loop.cycle(rig.t, None, bad)
-    assert rig.loop.dropped['joint'] == 1
-
-
-def test_a_wrench_in_a_frame_the_urdf_lacks_is_dropped_and_counted():
-    # It cannot be rotated into the plane: dropped like a NaN one, the loop goes on with
-    # the good samples between (and would stop on stale input without them).
-    rig = Rig()
-    _pretension(rig)
-    rig.step()
-    assert rig.loop.start(Goal(NON_PEELING, delta_phi=-0.3, hinge=(0.1, 0.0)), rig.t) is None
-    for k in range(2000):
-        out = rig.step(bad='frame' if k % 5 == 0 else None)
+        out = rig.step(bad=bad if k % 5 == 0 else None)
         if out.result is not None:
             break
     assert out.result.success, out.result.reason
     assert rig.loop.dropped['wrench'] > 10
     assert rig.loop.start(Goal(PEELING, alpha=1.5, distance=0.01), rig.t) is None
     for _ in range(100):
-        out = rig.step(bad='frame')
+        out = rig.step(bad=bad)
         if out.result is not None:
             break
     assert not out.result.success and out.result.reason == 'stale_input'
+    bad_joints = JointSample(rig.t, rig.arm.geometry.joints[:-1], rig.q[:-1])
+    rig.loop.cycle(rig.t, None, bad_joints)
+    assert rig.loop.dropped['joint'] == 1
 
 
 def test_unreachable_primitive_commands_nothing():
