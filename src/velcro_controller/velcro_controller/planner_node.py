@@ -346,7 +346,8 @@ class PlannerNode(Node):
             raise EpisodeAborted('canceled')
         self._spent(PRIMITIVE_NAMES.get(goal_msg.primitive.type, 'primitive'), since)
         primitive = result_future.result().result
-        if goal_msg.primitive.type == MotionPrimitive.NON_PEELING:
+        if goal_msg.primitive.type == MotionPrimitive.NON_PEELING and not primitive.detached:
+            # (A rotation that ends detached had no strap left to keep taut.)
             self.rotation_cycles[0] += round(primitive.taut_fraction * primitive.cycles)
             self.rotation_cycles[1] += primitive.cycles
         return conversions.outcome_from_result(primitive)

@@ -1,9 +1,12 @@
 # Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
 """The node graph's cores on one simulated clock: short runs of three flat straps."""
 
+import math
 from pathlib import Path
 
 import numpy as np
+from velcro_controller.force_loop import Goal, NON_PEELING, PRETENSION
+from velcro_estimator.strap_model import HX, HY
 from velcro_eval.loop_sim import GraphSim
 
 
@@ -27,3 +30,22 @@ def test_the_cores_peel_on_a_simulated_clock(tmp_path: Path):
     # Learnt within the first 16 actions. The median: one episode's error at a given
     # step moves by degrees with any change of the motion (the noise streams follow it).
     assert np.median(last_errors) < 8.0
+
+
+def test_a_rotation_that_ends_detached_is_not_counted_in_the_tautness():
+    # The strap's end came off before the rotation: nothing was left to keep taut.
+    sim = GraphSim('flat', 0, 0)
+    sim.hold(0.1)
+    settings = sim.planner_settings
+    assert sim.primitive(Goal(PRETENSION, alpha=settings.pretension_alpha,
+                              distance=settings.pretension_travel), tare=True).taut
+    truth = sim.world.strap.true_state()
+    turn = Goal(NON_PEELING, delta_phi=math.radians(10.0),
+                hinge=(float(truth[HX]), float(truth[HY])))
+    assert sim.primitive(turn).taut
+    counted = (sim.rotation_cycles, sim.rotation_taut)
+    assert counted[0] > 0 and counted[1] > 0.99 * counted[0]
+    sim.world.strap._finished = True       # its end came off (the sim's own flag)
+    result = sim.primitive(turn)
+    assert result.detached
+    assert (sim.rotation_cycles, sim.rotation_taut) == counted

@@ -106,8 +106,9 @@ class GraphSim:
         self.estimates: List[np.ndarray] = []
         self.kinds: List[int] = []
         self.max_tension = 0.0
-        self.rotation_cycles = 0
+        self.rotation_cycles = 0       # of the rotations that did not end detached
         self.rotation_taut = 0
+        self._turn = [0, 0]            # the running rotation's cycles, taut ones
 
     # -- the clock -------------------------------------------------------------------------
     def tick(self):
@@ -131,8 +132,8 @@ class GraphSim:
         self.max_tension = max(self.max_tension, tension)
         goal = self.loop.goal
         if goal is not None and goal.type == NON_PEELING:
-            self.rotation_cycles += 1
-            self.rotation_taut += tension > self.loop_config.tension_threshold
+            self._turn[0] += 1
+            self._turn[1] += tension > self.loop_config.tension_threshold
         return out
 
     def hold(self, seconds: float) -> None:
@@ -146,10 +147,14 @@ class GraphSim:
         early = self.loop.start(goal, self.now, tare=tare)
         if early is not None:
             return early
+        self._turn = [0, 0]
         limit = self.now + self.planner_settings.primitive_timeout
         while self.now < limit:
             out = self.tick()
             if out.result is not None:
+                if not out.result.detached:          # as the planner node counts them
+                    self.rotation_cycles += self._turn[0]
+                    self.rotation_taut += self._turn[1]
                 return out.result
         self.loop.cancel()
         raise EpisodeTimeout('primitive_timeout')
