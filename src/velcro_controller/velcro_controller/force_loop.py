@@ -264,6 +264,11 @@ class JointSample:
     positions: Sequence[float]
 
 
+def _smoothing(cutoff: float, dt: float) -> float:
+    """Return the factor a of a first-order low-pass of ``cutoff`` [Hz] sampled every ``dt``."""
+    return 1.0 - math.exp(-2.0 * math.pi * cutoff * dt)
+
+
 class ForceLoop:
     """The tautness loop core (one instance per arm; not thread-safe)."""
 
@@ -275,6 +280,9 @@ class ForceLoop:
                            max_iterations=config.ik_iterations, damping=config.ik_damping)
         self.limits = PathLimits(config.path_velocity, config.path_acceleration,
                                  config.path_jerk)
+        # First-order low-passes, one sample per control cycle: y += a (x - y).
+        self._tension_a = _smoothing(config.lowpass_cutoff, config.dt)
+        self._direction_a = _smoothing(config.direction_cutoff, config.dt)
         self.state = IDLE
         self.bias_force = np.zeros(3)
         self.bias_torque = np.zeros(3)
@@ -490,8 +498,7 @@ class ForceLoop:
             if self._force_lp is None:
                 self._force_lp = planar
             else:
-                a = 1.0 - math.exp(-2.0 * math.pi * self.config.lowpass_cutoff * self.config.dt)
-                self._force_lp = self._force_lp + a * (planar - self._force_lp)
+                self._force_lp = self._force_lp + self._tension_a * (planar - self._force_lp)
         self._new_wrench = False
         if self._force_lp is None:
             return None, 0.0
@@ -506,7 +513,7 @@ class ForceLoop:
         must not read taut on it (:func:`noise_floor`).
         """
         self.noise_std = float(std)
-        a = 1.0 - math.exp(-2.0 * math.pi * self.config.lowpass_cutoff * self.config.dt)
+        a = self._tension_a
         self.taut_threshold = max(self.config.tension_threshold,
                                   noise_floor(self.noise_std * math.sqrt(a / (2.0 - a))))
 
@@ -582,8 +589,7 @@ class ForceLoop:
         if last is None:
             last = self._geometric_direction(tip)
         if force is not None and tension > self.taut_threshold:
-            a = 1.0 - math.exp(-2.0 * math.pi * self.config.direction_cutoff * self.config.dt)
-            blended = last + a * (-force / tension - last)
+            blended = last + self._direction_a * (-force / tension - last)
             last = blended / max(np.linalg.norm(blended), 1e-12)
         self._last_good_direction = last
         return last
