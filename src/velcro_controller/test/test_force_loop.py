@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from velcro_controller.force_loop import (
-    ForceLoop, ForceLoopConfig, Goal, JointSample, NON_PEELING, PEELING, PRETENSION,
-    WrenchSample)
+    ForceLoop, ForceLoopConfig, Goal, joint_step, JointSample, NON_PEELING, PEELING,
+    PRETENSION, WrenchSample)
 from velcro_controller.ik import seed_configuration
 from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.geometry import GeometryConfig
@@ -319,6 +319,42 @@ def test_joint_commands_respect_velocity_and_acceleration_limits():
     a = np.diff(v, axis=0) / dt
     assert np.max(np.abs(v)) <= rig.config.joint_velocity_limit + 1e-9
     assert np.max(np.abs(a)) <= rig.config.joint_acceleration_limit + 1e-6
+
+
+@pytest.mark.parametrize('jump', [0.1, -0.02, 0.001])
+def test_a_jumping_joint_target_is_approached_without_overshoot(jump):
+    """
+    A target that jumps by ``jump`` rad is reached within the limits, never passed.
+
+    The plain velocity and acceleration clip overshot these jumps by 0.048,
+    0.018 and 0.00044 rad (v^2 / 2a).  The bound stops exactly on a lattice of
+    whole cycles; off it the acceleration clip may leave up to a dt^2 (4e-5 rad,
+    20 um at half a metre), the tolerance.
+    """
+    dt, v_max, a_max = 0.002, 1.0, 10.0
+    q, v = np.zeros(2), np.zeros(2)
+    target = np.array([jump, 0.0])
+    positions, velocities = [], []
+    for _ in range(500):
+        q, v = joint_step(q, v, target, np.zeros(2), dt, v_max, a_max)
+        positions.append(q[0])
+        velocities.append(v[0])
+    positions, velocities = np.asarray(positions), np.asarray(velocities)
+    assert np.max(np.sign(jump) * (positions - jump)) <= a_max * dt ** 2
+    assert abs(positions[-1] - jump) <= 1e-9 and q[1] == 0.0
+    assert np.max(np.abs(velocities)) <= v_max + 1e-12
+    accelerations = np.diff(np.concatenate([[0.0], velocities])) / dt
+    assert np.max(np.abs(accelerations)) <= a_max + 1e-6
+
+
+def test_a_moving_joint_target_the_command_keeps_up_with_is_tracked_exactly():
+    dt = 0.002
+    velocity = np.array([0.4, -0.3])
+    q, v = np.zeros(2), velocity.copy()
+    for k in range(1, 200):
+        target = velocity * k * dt
+        q, v = joint_step(q, v, target, velocity, dt, 1.0, 10.0)
+        np.testing.assert_allclose(q, target, rtol=0.0, atol=1e-12)
 
 
 def test_stale_wrench_holds_and_aborts():

@@ -264,6 +264,28 @@ class JointSample:
     positions: Sequence[float]
 
 
+def joint_step(q: np.ndarray, v: np.ndarray, target: np.ndarray, target_velocity: np.ndarray,
+               dt: float, v_max: float, a_max: float) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return the next joint command and its velocity, moving ``q`` toward ``target``.
+
+    Within the velocity and acceleration limits, it approaches no faster,
+    relative to the target's own velocity, than lets it stop on the target
+    decelerating at the limit: with e left and a dt of speed to shed per
+    cycle, a dt (sqrt(1/4 + 2 |e| / (a dt^2)) - 1/2).  Without that bound a
+    target that jumps (a trajectory's start, an IK step) is overshot by
+    v^2 / 2a, 0.05 rad at 1 rad/s and 10 rad/s^2; a target the command keeps up
+    with is tracked as before.
+    """
+    dv = a_max * dt
+    target_velocity = np.clip(target_velocity, -v_max, v_max)
+    e = target - q
+    stop = dv * (np.sqrt(0.25 + 2.0 * np.abs(e) / (dv * dt)) - 0.5)
+    step = target_velocity + np.clip(e / dt - target_velocity, -stop, stop)
+    step = np.clip(np.clip(step, v - dv, v + dv), -v_max, v_max)
+    return q + step * dt, step
+
+
 def _smoothing(cutoff: float, dt: float) -> float:
     """Return the factor a of a first-order low-pass of ``cutoff`` [Hz] sampled every ``dt``."""
     return 1.0 - math.exp(-2.0 * math.pi * cutoff * dt)
@@ -396,6 +418,7 @@ class ForceLoop:
         self._bearing: Optional[float] = None     # of the nominal tip about the hinge
         self._hinge = np.zeros(2)
         self._clock = 0.0
+        self._q_target: Optional[np.ndarray] = None   # the last IK target commanded toward
 
     def start(self, goal: Goal, now: float, tare: bool = True) -> Optional[Result]:
         """
@@ -541,18 +564,17 @@ class ForceLoop:
         return result
 
     def _limit_joints(self, q_target: np.ndarray) -> np.ndarray:
-        dt = self.config.dt
-        v = (q_target - self._q_cmd) / dt
-        a_max = self.config.joint_acceleration_limit * dt
-        v = np.clip(v, self._v_cmd - a_max, self._v_cmd + a_max)
-        v_max = self.config.joint_velocity_limit
-        v = np.clip(v, -v_max, v_max)
-        self._v_cmd = v
-        self._q_cmd = self._q_cmd + v * dt
+        cfg = self.config
+        last = q_target if self._q_target is None else self._q_target
+        self._q_target = q_target.copy()
+        self._q_cmd, self._v_cmd = joint_step(
+            self._q_cmd, self._v_cmd, q_target, (q_target - last) / cfg.dt, cfg.dt,
+            cfg.joint_velocity_limit, cfg.joint_acceleration_limit)
         return self._q_cmd.copy()
 
     def _hold(self) -> Optional[np.ndarray]:
         self._v_cmd = np.zeros(self.arm.dof)
+        self._q_target = None
         return None if self._q_cmd is None else self._q_cmd.copy()
 
     def _command_tip(self, xy: np.ndarray) -> Optional[np.ndarray]:
