@@ -15,7 +15,6 @@ velcro_fix_wheel_include_dirs()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PeelingEstimate.msg"
-  "msg/Particle.msg"
   "msg/ParticleCloud.msg"
   "msg/MotionPrimitive.msg"
   "msg/FilterStep.msg"

@@ -107,6 +107,7 @@ class PlannerNode(Node):
         self.truth_count = 0
         self.busy = False
         self.seq = 0
+        self.primitive_end = None   # stamp (Time) of the last ExecutePrimitive result
         self.timing = {}         # where an episode's wall time went [s], logged at its end
         self.rotation_cycles = [0, 0]   # an episode's rotations: taut and all control cycles
         self.step_pub = self.create_publisher(FilterStep, '/velcro/filter_step', RELIABLE)
@@ -346,6 +347,8 @@ class PlannerNode(Node):
             raise EpisodeAborted('canceled')
         self._spent(PRIMITIVE_NAMES.get(goal_msg.primitive.type, 'primitive'), since)
         primitive = result_future.result().result
+        # Its end: the estimator's dwell counts the samples from then on.
+        self.primitive_end = primitive.tip.header.stamp
         if goal_msg.primitive.type == MotionPrimitive.NON_PEELING and not primitive.detached:
             # (A rotation that ends detached had no strap left to keep taut.)
             self.rotation_cycles[0] += round(primitive.taut_fraction * primitive.cycles)
@@ -360,7 +363,8 @@ class PlannerNode(Node):
             seq = self.seq
         mode = FilterStep.INITIALIZE if plan is None else FilterStep.UPDATE
         msg = conversions.fill_filter_step(FilterStep(), seq, mode, plan)
-        msg.header.stamp = self.get_clock().now().to_msg()
+        end, self.primitive_end = self.primitive_end, None
+        msg.header.stamp = end if end is not None else self.get_clock().now().to_msg()
         self.step_pub.publish(msg)
         deadline = time.monotonic() + self.settings.estimate_timeout
         with self.cond:
@@ -375,10 +379,16 @@ class PlannerNode(Node):
             estimate = self.estimates[seq]
             cloud = self.clouds.get(seq)
         self._spent('estimate', since)
-        particles = particles_from_cloud(cloud) if cloud is not None else None
+        particles = None
         if cloud is None:
             self.get_logger().warn(f'no particle cloud for step {seq}: the guard plans on the '
                                    'estimate alone')
+        else:
+            try:
+                particles = particles_from_cloud(cloud)
+            except ValueError as err:
+                self.get_logger().error(f'particle cloud of step {seq} refused ({err}): the '
+                                        'guard plans on the estimate alone')
         return Belief(estimate_from_msg(estimate), particles)
 
     def _fresh_truth(self) -> StrapState:

@@ -1,5 +1,5 @@
 # Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
-"""Estimator types <-> message fields (on plain objects standing in for messages)."""
+"""Estimator types <-> message fields (plain objects stand in for most messages)."""
 
 import math
 from types import SimpleNamespace
@@ -7,12 +7,14 @@ from types import SimpleNamespace
 import numpy as np
 import pinocchio as pin
 import pytest
+from rclpy.serialization import deserialize_message, serialize_message
 
 from velcro_estimator import conversions
 from velcro_estimator.geometry import rpy_matrix
 from velcro_estimator.particle_filter import Estimate
 from velcro_estimator.strap_model import Action, PHI, THETA
 from velcro_estimator.theta_estimator import ThetaFit
+from velcro_msgs.msg import ParticleCloud
 
 
 def particles(seed=0, n=400):
@@ -56,12 +58,21 @@ def test_theta_fit_reaches_the_planner():
 
 def test_cloud_round_trip():
     X = particles(1, 50)
-    msg = conversions.fill_cloud(SimpleNamespace(), X, 3, SimpleNamespace)
-    assert msg.primitive_seq == 3
-    assert sum(p.weight for p in msg.particles) == pytest.approx(1.0)
-    back = conversions.particles_from_cloud(msg)
-    np.testing.assert_allclose(back[:, [0, 1, 4]], X[:, [0, 1, 4]])
+    msg = conversions.fill_cloud(ParticleCloud(), X, 3)
+    assert msg.primitive_seq == 3 and len(msg.hinge_x) == 50
+    assert sum(msg.weight) == pytest.approx(1.0)
+    back = conversions.particles_from_cloud(deserialize_message(serialize_message(msg),
+                                                                ParticleCloud))
+    np.testing.assert_array_equal(back[:, [0, 1, 4]], X[:, [0, 1, 4]])
     np.testing.assert_allclose(np.cos(back[:, 2:4]), np.cos(X[:, 2:4]), atol=1e-12)
+    assert np.all(np.abs(back[:, 2:4]) <= math.pi)
+
+
+def test_a_cloud_with_arrays_of_different_lengths_is_refused():
+    msg = conversions.fill_cloud(ParticleCloud(), particles(1, 5), 3)
+    msg.phi = msg.phi[:4]
+    with pytest.raises(ValueError, match='different lengths'):
+        conversions.particles_from_cloud(msg)
 
 
 def test_primitive_round_trip_and_pretension_is_no_action():

@@ -115,6 +115,26 @@ def test_only_dwell_samples_and_the_paths_rate_are_wanted(arm):
     assert not off.wants_sample(0.0)              # no path fit: dwells only
 
 
+def test_a_dwell_stamped_before_its_request_counts_the_samples_since(arm):
+    """
+    The request says when the primitive ended; it arrives 30 ms later (the action's result).
+
+    The dwell's 50 ms run from the end: it completes 20 ms after the request
+    arrives, and it averages the samples kept since the end (at the path's rate,
+    here at 4 N) with those after the arrival (2 N), never the primitive's (10 N).
+    """
+    core = make_core(arm)
+    core.request(0.0, 1, INITIALIZE, None)
+    core.poll(feed(core, arm, 0.0))
+    end = feed(core, arm, 1.0, tension=10.0, samples=50, noise=0.0)   # the primitive
+    arrival = feed(core, arm, end, tension=4.0, samples=15, noise=0.0)
+    core.request(end, 2, UPDATE, Action(0.0, 0.0, 1, 0.0), ('F1',))
+    assert core.poll(arrival) is None
+    done = core.poll(feed(core, arm, arrival, tension=2.0, samples=12, noise=0.0))
+    assert done is not None and done.seq == 2
+    assert 2.2 < done.tension < 4.0
+
+
 def test_a_dwell_without_samples_times_out(arm):
     core = make_core(arm)
     core.request(0.0, 1, INITIALIZE, None)

@@ -9,9 +9,9 @@ Angles are wrapped with :func:`velcro_estimator.strap_model.wrap_angle`.
 
 from __future__ import annotations
 
+from array import array
 import math
 from types import SimpleNamespace
-from typing import Callable
 
 import numpy as np
 
@@ -88,26 +88,30 @@ def estimate_from_msg(msg) -> SimpleNamespace:
                            seq=int(msg.primitive_seq), theta_fit=fit)
 
 
-def fill_cloud(msg, particles: np.ndarray, seq: int, make_particle: Callable):
-    """Fill a ``ParticleCloud`` (equal weights) using ``make_particle()`` for each element."""
-    X = np.asarray(particles, dtype=float)
-    weight = 1.0 / max(len(X), 1)
-    out = []
-    for row in X:
-        p = make_particle()
-        p.hinge_x, p.hinge_y = float(row[HX]), float(row[HY])
-        p.theta, p.phi = wrap_angle(float(row[THETA])), wrap_angle(float(row[PHI]))
-        p.peeled_length, p.weight = float(row[R]), weight
-        out.append(p)
+#: The ``ParticleCloud`` arrays of the state components, in the state's column order.
+CLOUD_STATE = {HX: 'hinge_x', HY: 'hinge_y', THETA: 'theta', PHI: 'phi', R: 'peeled_length'}
+
+
+def fill_cloud(msg, particles: np.ndarray, seq: int):
+    """Fill a ``ParticleCloud``: one float64 array per state component, equal weights."""
+    X = np.asarray(particles, dtype=float).reshape(-1, 5)
+    columns = {name: X[:, col] for col, name in CLOUD_STATE.items()}
+    columns['theta'], columns['phi'] = wrap_angle(X[:, THETA]), wrap_angle(X[:, PHI])
+    columns['weight'] = np.full(len(X), 1.0 / max(len(X), 1))
+    for name, values in columns.items():
+        # array('d') is what rclpy keeps a float64[] as: set without a per-element check.
+        setattr(msg, name, array('d', np.ascontiguousarray(values).tobytes()))
     msg.primitive_seq = int(seq)
-    msg.particles = out
     return msg
 
 
 def particles_from_cloud(msg) -> np.ndarray:
-    """Return the (N, 5) particle array of a ``ParticleCloud``."""
-    return np.array([[p.hinge_x, p.hinge_y, p.theta, p.phi, p.peeled_length]
-                     for p in msg.particles], dtype=float).reshape(-1, 5)
+    """Return the (N, 5) particle array of a ``ParticleCloud``; ValueError if malformed."""
+    columns = [np.asarray(getattr(msg, name), dtype=float) for name in CLOUD_STATE.values()]
+    lengths = {len(c) for c in columns} | {len(msg.weight)}
+    if len(lengths) != 1:
+        raise ValueError(f'ParticleCloud arrays of different lengths {sorted(lengths)}')
+    return np.stack(columns, axis=1)
 
 
 def particle_poses(plane, particles: np.ndarray, stride: int = 1):

@@ -12,6 +12,10 @@ action and the listed updates -- or initializes the filter.  Averaging the
 dwell removes the sensor's white noise; a direction error that persists over
 the primitive is what the filter's sigma_1 (eq. 5) models.
 
+A dwell starts at the primitive's end (the request's stamp), usually a few
+milliseconds before the request arrives: the samples since then, kept at the
+path's rate, count toward it.
+
 Between steps (while a primitive executes) it keeps the taut tips: the force
 loop turns a rotation about the estimated hinge while it keeps the strap taut,
 so that path is an arc about the true hinge, and a circle fit to it gives the
@@ -43,6 +47,7 @@ from velcro_estimator.strap_model import Action
 INITIALIZE, UPDATE = 0, 1
 PATH_RATE = 200.0        # [Hz] tip samples kept for a rotation's path fit
 PATH_SECONDS = 30.0      # [s] the longest primitive whose path is kept whole
+RECENT_SECONDS = 0.5     # [s] samples kept for a dwell that starts before its request arrives
 PEEL_TENSION_PERCENTILE = 90.0   # a peel's tension: robust to its rise and relaxation
 PEEL_TENSION_MIN_SAMPLES = 5    # fewer taut path samples: no peel tension reported
 
@@ -124,6 +129,8 @@ class EstimatorCore:
         # path fit; at most PATH_RATE per second, the last PATH_SECONDS.
         self._path: Deque[np.ndarray] = deque(maxlen=int(PATH_RATE * PATH_SECONDS))
         self._path_time = -math.inf
+        # Every sample computed while no dwell runs: (stamp, in-plane force, tip).
+        self._recent: Deque[tuple] = deque(maxlen=int(PATH_RATE * RECENT_SECONDS))
         self._newest = -math.inf         # stamp of the newest dwell sample
 
     # -- inputs ----------------------------------------------------------------------------
@@ -169,6 +176,7 @@ class EstimatorCore:
             request.tips.append(tip)
             self._newest = max(self._newest, now)
         else:
+            self._recent.append((now, plane_force, tip))
             tension = float(np.hypot(*plane_force))
             if tension >= self.config.tension_threshold:
                 # (A sample stamped before a pending step's start arrived late: it is still
@@ -202,6 +210,12 @@ class EstimatorCore:
                                updates=check_updates(updates),
                                run_theta_estimator=bool(run_theta_estimator), start=now,
                                path=path)
+        for stamp, force, tip in self._recent:
+            if stamp >= now:
+                self.pending.forces.append(force)
+                self.pending.tips.append(tip)
+                self._newest = max(self._newest, stamp)
+        self._recent.clear()
 
     def poll(self, now: float) -> Optional[Completed]:
         """

@@ -39,7 +39,7 @@ from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.particle_filter import FilterConfig, InvalidObservation, ParticleFilter
 from velcro_estimator.ros_params import declare_config
 from velcro_estimator.run_node import run_node
-from velcro_msgs.msg import FilterStep, Particle, ParticleCloud, PeelingEstimate
+from velcro_msgs.msg import FilterStep, ParticleCloud, PeelingEstimate
 
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
@@ -157,7 +157,7 @@ class EstimatorNode(Node):
         msg = conversions.fill_estimate(PeelingEstimate(), done.estimate, done.particles,
                                         done.seq, slack=not done.observation.taut)
         msg.header.stamp, msg.header.frame_id = stamp, self.geometry.plane_frame
-        cloud = conversions.fill_cloud(ParticleCloud(), done.particles, done.seq, Particle)
+        cloud = conversions.fill_cloud(ParticleCloud(), done.particles, done.seq)
         cloud.header = msg.header
         self.cloud_pub.publish(cloud)
         self.estimate_pub.publish(msg)

@@ -6,7 +6,8 @@
 uint8 INITIALIZE = 0     # (re)initialize the particles from the dwell's tip and beta
 uint8 UPDATE = 1         # predict with `primitive`, then run `updates`
 
-std_msgs/Header header
+std_msgs/Header header  # stamp: when the primitive ended; the dwell averages the samples
+                        # stamped from then on (zero: from the request's arrival)
 uint32 seq               # [-] increasing per request; echoed by the estimate
 uint8 mode               # INITIALIZE or UPDATE
 MotionPrimitive primitive

@@ -20,12 +20,11 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from velcro_msgs.action import ExecutePrimitive, PeelEpisode
 from velcro_msgs.msg import (
-    FilterStep, MotionPrimitive, Particle, ParticleCloud, PeelingEstimate, StrapState)
+    FilterStep, MotionPrimitive, ParticleCloud, PeelingEstimate, StrapState)
 
 #: Every message type that crosses the wire, by topic name.
 MESSAGE_TYPES = {
     'peeling_estimate': PeelingEstimate,
-    'particle': Particle,
     'particle_cloud': ParticleCloud,
     'motion_primitive': MotionPrimitive,
     'filter_step': FilterStep,
