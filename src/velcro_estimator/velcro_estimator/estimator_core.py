@@ -197,7 +197,7 @@ class EstimatorCore:
     # -- requests --------------------------------------------------------------------------
     def request(self, now: float, seq: int, mode: int, action: Optional[Action],
                 updates: Sequence[str] = (), run_theta_estimator: bool = False) -> None:
-        """Start the dwell of a filter step stamped ``now`` (replaces a pending one)."""
+        """Start the dwell of a filter step from ``now`` [s] on (replaces a pending one)."""
         if mode not in (INITIALIZE, UPDATE):
             raise ValueError(f'unknown FilterStep mode {mode!r}')
         if mode == UPDATE and action is None:

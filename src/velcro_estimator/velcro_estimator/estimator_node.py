@@ -38,7 +38,7 @@ from velcro_estimator.estimator_core import (
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.particle_filter import FilterConfig, InvalidObservation, ParticleFilter
 from velcro_estimator.ros_params import declare_config
-from velcro_estimator.run_node import run_node
+from velcro_estimator.run_node import events_executor, run_node
 from velcro_msgs.msg import FilterStep, ParticleCloud, PeelingEstimate
 
 LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -175,7 +175,7 @@ class EstimatorNode(Node):
 
 def main(args=None) -> None:
     """Run the estimator node."""
-    run_node(EstimatorNode, args)
+    run_node(EstimatorNode, args, events_executor)
 
 
 if __name__ == '__main__':
