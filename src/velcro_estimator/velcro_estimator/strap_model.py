@@ -60,7 +60,8 @@ def wrap_angle(angle):
     a = np.asarray(angle, dtype=float)
     wrapped = a - _TWO_PI * np.rint(a * _INV_TWO_PI)
     # Rounding of the quotient can leave a result a hair outside; -pi becomes pi.
-    if np.any(np.abs(wrapped) >= math.pi):
+    # (The ndarray method: np.any's dispatch costs as much as the test on 1000 angles.)
+    if (np.abs(wrapped) >= math.pi).any():
         wrapped = np.where(wrapped <= -math.pi, wrapped + _TWO_PI,
                            np.where(wrapped > math.pi, wrapped - _TWO_PI, wrapped))
     if wrapped.ndim == 0:
