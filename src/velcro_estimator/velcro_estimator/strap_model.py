@@ -284,18 +284,22 @@ def path_cost(states, s: int, weights: CostWeights = CostWeights()) -> float:
         raise ValueError(f'path_cost: s must be 0 or 1, got {s!r}')
     if states.shape[0] < 2:
         return 0.0
-    if not np.all(np.isfinite(states)):
+    # (Differences as a[1:] - a[:-1] and the ndarray methods: np.diff's and the
+    # reductions' dispatch would cost more than the arithmetic on K + 1 rows.)
+    if not np.isfinite(states).all():
         raise ValueError('path_cost: states must be finite')
     dev = psi(states[:, PHI], states[:, THETA])
     # Unwrap psi along the path so a segment never jumps by 2 pi.
-    dev = dev[0] + np.concatenate(([0.0], np.cumsum(wrap_angle(np.diff(dev)))))
+    dev = dev[0] + np.concatenate(([0.0], np.cumsum(wrap_angle(dev[1:] - dev[:-1]))))
     p0 = dev[:-1]
     p1 = dev[1:]
     mean_sq = (p0 * p0 + p0 * p1 + p1 * p1) / 3.0
     if s == PEELING:
-        dx = np.maximum(np.diff(states[:, R]), 0.0) * CM_PER_M
+        r = states[:, R]
+        dx = np.maximum(r[1:] - r[:-1], 0.0) * CM_PER_M
         c = weights.c1_per_cm
     else:
-        dx = np.abs(wrap_angle(np.diff(states[:, PHI])))
+        phi = states[:, PHI]
+        dx = np.abs(wrap_angle(phi[1:] - phi[:-1]))
         c = weights.c2_per_rad
-    return float(c * np.sum(dx * (1.0 + mean_sq)))
+    return float(c * (dx * (1.0 + mean_sq)).sum())
