@@ -426,15 +426,26 @@ def health_index_from_likelihood(lik, low: float = 0.1, high: float = 0.9) -> fl
     return float(max(z, 0.0))
 
 
+def _mean_sin_cos(a, axis):
+    """Return the means of sin and cos of angles (rad): the mean resultant vector."""
+    return np.mean(np.sin(a), axis=axis), np.mean(np.cos(a), axis=axis)
+
+
 def circular_mean(a, axis=0):
     """Return the circular mean of angles (rad)."""
-    return np.arctan2(np.mean(np.sin(a), axis=axis), np.mean(np.cos(a), axis=axis))
+    return np.arctan2(*_mean_sin_cos(a, axis))
 
 
 def circular_std(a, axis=0):
     """Return the circular standard deviation sqrt(-2 ln Rbar) of angles (rad)."""
-    rbar = np.hypot(np.mean(np.sin(a), axis=axis), np.mean(np.cos(a), axis=axis))
-    return np.sqrt(-2.0 * np.log(np.clip(rbar, 1e-300, 1.0)))
+    return circular_mean_std(a, axis)[1]
+
+
+def circular_mean_std(a, axis=0):
+    """Return the circular mean and std of angles (rad), from one sin/cos evaluation."""
+    s, c = _mean_sin_cos(a, axis)
+    rbar = np.hypot(s, c)
+    return np.arctan2(s, c), np.sqrt(-2.0 * np.log(np.clip(rbar, 1e-300, 1.0)))
 
 
 def _finite_scalar(value, what: str) -> float:
@@ -948,10 +959,11 @@ class ParticleFilter:
         self._require()
         X = self._X
         mean = np.mean(X, axis=0)
-        std = np.std(X, axis=0)
-        ang = X[:, [THETA, PHI]]
-        mean[[THETA, PHI]] = circular_mean(ang, axis=0)
-        std[[THETA, PHI]] = circular_std(ang, axis=0)
+        # np.std(X, axis=0), the same operations, with the mean computed once.
+        centred = X - mean
+        centred *= centred
+        std = np.sqrt(np.mean(centred, axis=0))
+        mean[[THETA, PHI]], std[[THETA, PHI]] = circular_mean_std(X[:, [THETA, PHI]], axis=0)
         dev = X[:, PHI] - X[:, THETA] - 0.5 * math.pi
         return Estimate(mean=mean, std=std, health_index=self._health, ess=self._ess,
                         num_particles=X.shape[0], diverged=self._diverged,
