@@ -365,10 +365,13 @@ def systematic_resample(w, rng: np.random.Generator) -> np.ndarray:
     c = np.cumsum(w)
     c *= n
     c -= u
+    # N c_i - u > -1, so the counts are >= 0; rounding may push them past N.
     counts = np.ceil(c, out=c).astype(np.int64)
-    np.clip(counts, 0, n, out=counts)
+    np.minimum(counts, n, out=counts)
     counts[-1] = n
-    return np.repeat(np.arange(n), np.diff(counts, prepend=0))
+    copies = counts.copy()
+    copies[1:] -= counts[:-1]
+    return np.repeat(np.arange(n), copies)
 
 
 def stratified_resample(w, rng: np.random.Generator) -> np.ndarray:
