@@ -514,18 +514,19 @@ class HeuristicPlanner:
         above ``guard_max_peel`` (a run-away peel near 180 deg).  Returns the
         weight fraction of particles at risk, or 1 when the mean is.
         """
-        mean_risky = self._at_risk(np.asarray(mean, dtype=float)[None, :], alpha, d)
-        if mean_risky[0]:
-            return 1.0
-        if particles is None:
-            return 0.0
-        parts = np.asarray(particles, dtype=float)
-        if parts.ndim != 2 or parts.shape[1] != 5 or len(parts) == 0:
-            return 0.0
+        mean = np.asarray(mean, dtype=float)[None, :]
+        parts = None if particles is None else np.asarray(particles, dtype=float)
+        if parts is None or parts.ndim != 2 or parts.shape[1] != 5 or len(parts) == 0:
+            return 1.0 if self._at_risk(mean, alpha, d)[0] else 0.0
         stride = max(1, len(parts) // self.config.guard_samples)
+        # The mean (row 0) and the sampled particles in one call: the prediction is
+        # per row, and numpy's per-call overhead would dominate a call on the mean.
+        risky = self._at_risk(np.concatenate((mean, parts[::stride])), alpha, d)
+        if risky[0]:
+            return 1.0
         if weights is not None:
             weights = np.asarray(weights, dtype=float)[::stride]
-        return _weighted_fraction(self._at_risk(parts[::stride], alpha, d), weights)
+        return _weighted_fraction(risky[1:], weights)
 
     def _at_risk(self, states: np.ndarray, alpha: float, d: float) -> np.ndarray:
         """Return the mask of the states whose predicted peel is at risk (peel_risk)."""
