@@ -325,6 +325,11 @@ class HingeTrack:
         c, s_ = np.cos(mid), np.sin(mid)
         px = ds * sc * c
         py = ds * sc * s_
+        kappa = dth / np.maximum(ds, 1e-6)
+        # The rows are built on Python floats: the same arithmetic as on numpy
+        # scalars, without their per-operation overhead.
+        ds, sc, dsc, c, s_, px, py, kappa, seg_sd, dHx, dHy = (
+            a.tolist() for a in (ds, sc, dsc, c, s_, px, py, kappa, seg_sd, dH[:, 0], dH[:, 1]))
         rows = []
         jac = []
         for k in range(m):
@@ -334,18 +339,17 @@ class HingeTrack:
             dpx_b = ds[k] * (0.5 * dsc[k] * c[k] - 0.5 * sc[k] * s_[k])
             dpy_a = ds[k] * (-0.5 * dsc[k] * s_[k] + 0.5 * sc[k] * c[k])
             dpy_b = ds[k] * (0.5 * dsc[k] * s_[k] + 0.5 * sc[k] * c[k])
-            for p, d, da, db in ((px[k], dH[k, 0], dpx_a, dpx_b), (py[k], dH[k, 1], dpy_a, dpy_b)):
+            for p, d, da, db in ((px[k], dHx[k], dpx_a, dpx_b), (py[k], dHy[k], dpy_a, dpy_b)):
                 rows.append(w * (p - d))
-                row = np.zeros(n)
+                row = [0.0] * n
                 row[k] = w * da
                 row[k + 1] = w * db
                 jac.append(row)
-        kappa = dth / np.maximum(ds, 1e-6)
         for k in range(m - 1):
             # Curvature change between neighbouring segments.
             w = 1.0 / cfg.curvature_change_std
             rows.append(w * (kappa[k + 1] - kappa[k]))
-            row = np.zeros(n)
+            row = [0.0] * n
             row[k + 1] += w * (-1.0 / ds[k + 1] - 1.0 / ds[k])
             row[k + 2] += w / ds[k + 1]
             row[k] += w / ds[k]
@@ -353,7 +357,7 @@ class HingeTrack:
         for k in range(m):
             w = 1.0 / cfg.curvature_std
             rows.append(w * kappa[k])
-            row = np.zeros(n)
+            row = [0.0] * n
             row[k] = -w / ds[k]
             row[k + 1] = w / ds[k]
             jac.append(row)
@@ -363,7 +367,7 @@ class HingeTrack:
                 w = 1.0 / (0.1 * cfg.max_curvature)
                 sign = 1.0 if kappa[k] > 0.0 else -1.0
                 rows.append(w * excess)
-                row = np.zeros(n)
+                row = [0.0] * n
                 row[k] = -w * sign / ds[k]
                 row[k + 1] = w * sign / ds[k]
                 jac.append(row)
