@@ -37,7 +37,7 @@ All randomness comes from the injected ``numpy.random.Generator``; each
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Optional
+from typing import Callable, Optional, Tuple
 
 import numpy as np
 from scipy.optimize import brentq
@@ -231,8 +231,7 @@ class SurfaceStrap:
 
     def true_state(self) -> np.ndarray:
         """Return the true state [h_x, h_y, θ, φ, r] (5,), eq. (1) (φ unwrapped)."""
-        x, y, theta = self._surface.pose(self._s)
-        return np.array([x, y, theta, self._phi, self._s])
+        return np.array(self._state_at(self._surface.pose(self._s)))
 
     def relative_angle(self) -> float:
         """Return the true φ - θ wrapped to (-π, π] (the forbidden-zone quantity)."""
@@ -247,9 +246,17 @@ class SurfaceStrap:
         x, y, _ = self._surface.pose(self._s if s is None else s)
         return math.hypot(tip[0] - x, tip[1] - y)
 
-    def _update_phi(self) -> None:
-        """Set φ to the direction hinge -> tip, unwrapped against the previous φ."""
-        x, y, _ = self._surface.pose(self._s)
+    def _state_at(self, hinge: Tuple[float, float, float]) -> Tuple[float, ...]:
+        """Return the true state as a tuple, given the surface pose (x, y, θ) at the hinge."""
+        return (hinge[0], hinge[1], hinge[2], self._phi, self._s)
+
+    def _update_phi(self, hinge: Optional[Tuple[float, float, float]] = None) -> None:
+        """
+        Set φ to the direction hinge -> tip, unwrapped against the previous φ.
+
+        ``hinge``: the surface pose (x, y, θ) at the hinge, when the caller has it.
+        """
+        x, y, _ = self._surface.pose(self._s) if hinge is None else hinge
         dx, dy = self._tip[0] - x, self._tip[1] - y
         if math.hypot(dx, dy) > self.PHI_MIN_DISTANCE:
             self._phi += wrap_angle(math.atan2(dy, dx) - self._phi)
@@ -301,20 +308,25 @@ class StrapSim(SurfaceStrap):
         tips = np.empty((count + 1, 2))
         path[0] = self.true_state()
         tips[0] = self._tip
+        # The surface pose at the hinge, evaluated again only when the hinge moves.
+        hinge = self._surface.pose(self._s)
         for k in range(1, count + 1):
             if not self._finished:
                 t = d * k / count
                 tip = (ex0 + t * ux, ey0 + t * uy)
-                if self._g(self._s, tip) > 0.0:
-                    if self._g(self._length, tip) >= 0.0:
+                g = self._gap_function(tip)
+                g_hinge = g(self._s)
+                if g_hinge > 0.0:
+                    if g(self._length) >= 0.0:
                         tip = self._detach_point(ex0, ey0, ux, uy, d * (k - 1) / count, t)
                         self._s = self._length
                         self._finished = True
                     else:
-                        self._s = max(self._s, self._solve_hinge(tip))
+                        self._s = max(self._s, self._solve_hinge(g, g_hinge, hinge[THETA]))
+                    hinge = self._surface.pose(self._s)
                 self._tip = tip
-                self._update_phi()
-            path[k] = self.true_state()
+                self._update_phi(hinge)
+            path[k] = self._state_at(hinge)
             tips[k] = self._tip
         return Motion(path=path, peeled=self._s - s_start, slack=self.slack,
                       finished=self._finished, tips=tips)
@@ -383,20 +395,21 @@ class StrapSim(SurfaceStrap):
 
     # --- internals -------------------------------------------------------------------------
 
-    def _g(self, s: float, tip) -> float:
-        """Return g(s) = |E - C(s)| - s for the tip E."""
-        x, y, _ = self._surface.pose(s)
-        return math.hypot(tip[0] - x, tip[1] - y) - s
+    def _gap_function(self, tip) -> Callable[[float], float]:
+        """Return the function g(s) = |E - C(s)| - s for the tip E."""
+        pose = self._surface.pose
+        ex, ey = tip
 
-    def _solve_hinge(self, tip) -> float:
-        """Return the root of g in [s_h, L], given g(s_h) > 0 > g(L)."""
-        low = self._s
-        g_low = self._g(low, tip)
-        _, _, theta = self._surface.pose(low)
+        def g(s: float) -> float:
+            x, y, _ = pose(s)
+            return math.hypot(ex - x, ey - y) - s
+        return g
+
+    def _solve_hinge(self, g: Callable[[float], float], g_low: float, theta: float) -> float:
+        """Return the root of ``g`` in [s_h, L], given g_low = g(s_h) > 0 > g(L) and θ at s_h."""
         # Near the root g' = -(1 + cos(φ - θ)): a first bracket, widened until it holds.
         slope = max(1.0 + math.cos(self._phi - theta), 1e-3)
-        return first_root(lambda s: self._g(s, tip), low, self._length,
-                          2.0 * g_low / slope + 1e-9)
+        return first_root(g, self._s, self._length, 2.0 * g_low / slope + 1e-9)
 
     def _detach_point(self, ex0: float, ey0: float, ux: float, uy: float,
                       t_low: float, t_high: float):
