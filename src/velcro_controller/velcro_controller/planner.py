@@ -383,7 +383,7 @@ class HeuristicPlanner:
                   weights: Optional[np.ndarray] = None) -> PlannedStep:
         """Return the next action of Algorithm 1 given the current estimate."""
         mean = np.array(estimate.mean, dtype=float)
-        if mean.shape != (5,) or not np.all(np.isfinite(mean)):
+        if mean.shape != (5,) or not np.isfinite(mean).all():
             raise ValueError(f'estimate.mean must be a finite (5,) vector, got {mean!r}')
         step = self._next_step(estimate, mean, particles, weights)
         if step.phase == EXPLORE:
@@ -568,7 +568,7 @@ class FullObsPlanner:
 
     def next_step(self, true_state) -> PlannedStep:
         state = np.asarray(true_state, dtype=float)
-        if state.shape != (5,) or not np.all(np.isfinite(state)):
+        if state.shape != (5,) or not np.isfinite(state).all():
             raise ValueError(f'true_state must be a finite (5,) vector, got {state!r}')
         dpsi = float(wrap_angle(HALF_PI - (state[PHI] - state[THETA])))
         if abs(dpsi) > self.config.full_obs_tolerance:

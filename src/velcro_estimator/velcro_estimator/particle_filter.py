@@ -336,11 +336,11 @@ def normalize_log_weights(log_w):
     ``w`` is None and ``log_sum`` is -inf: the weights vanished.
     """
     log_w = np.asarray(log_w, dtype=float)
-    m = np.max(log_w)
+    m = log_w.max()
     if not np.isfinite(m):
         return None, -math.inf
     w = np.exp(log_w - m)
-    s = float(np.sum(w))
+    s = float(w.sum())
     w /= s
     return w, m + math.log(s)
 
@@ -475,7 +475,7 @@ def _finite_tip(tip) -> np.ndarray:
         raise InvalidObservation(f'tip must be a pair of reals, got {tip!r}') from None
     if arr.shape != (2,):
         raise InvalidObservation(f'tip must have shape (2,), got {arr.shape}')
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise InvalidObservation(f'tip must be finite, got {arr.tolist()!r}')
     return arr
 
@@ -666,7 +666,8 @@ class ParticleFilter:
             dr = num / den
         else:
             dr = np.where(ok, num / np.where(ok, den, 1.0), 0.0)
-        np.clip(dr, 0.0, cfg.max_peel_per_d * d, out=dr)
+        np.maximum(dr, 0.0, out=dr)  # np.clip's dispatch costs more than the two passes
+        np.minimum(dr, cfg.max_peel_per_d * d, out=dr)
         # Four noise rows: peeled amount (moves H along theta and r together,
         # the strap is inextensible), hinge offset normal to theta, theta, phi.
         noise = self.rng.standard_normal((4, n))
@@ -988,12 +989,12 @@ class ParticleFilter:
         = exp(log_lik) is given it is reused (no underflow problem: its peak
         is >= exp(divergence_log_likelihood)).
         """
-        max_ll = float(np.max(log_lik))
+        max_ll = float(log_lik.max())
         if not max_ll >= self.config.divergence_log_likelihood:
             self.last_weights = None
             return None, -math.inf, max_ll
         if lik is not None and max_ll > -700.0:
-            total = float(np.sum(lik))
+            total = float(lik.sum())
             w = lik / total
             lse = math.log(total)
         else:
