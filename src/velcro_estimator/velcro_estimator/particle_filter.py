@@ -431,7 +431,10 @@ def health_index_from_likelihood(lik, low: float = 0.1, high: float = 0.9) -> fl
 
 def _mean_sin_cos(a, axis):
     """Return the means of sin and cos of angles (rad): the mean resultant vector."""
-    return np.mean(np.sin(a), axis=axis), np.mean(np.cos(a), axis=axis)
+    a = np.asarray(a)
+    # Sums over the count: np.mean's operations, without its dispatch (~3 us a call).
+    n = a.size if axis is None else a.shape[axis]
+    return np.sin(a).sum(axis=axis) / n, np.cos(a).sum(axis=axis) / n
 
 
 def circular_mean(a, axis=0):
@@ -447,8 +450,8 @@ def circular_std(a, axis=0):
 def circular_mean_std(a, axis=0):
     """Return the circular mean and std of angles (rad), from one sin/cos evaluation."""
     s, c = _mean_sin_cos(a, axis)
-    rbar = np.hypot(s, c)
-    return np.arctan2(s, c), np.sqrt(-2.0 * np.log(np.clip(rbar, 1e-300, 1.0)))
+    rbar = np.minimum(np.maximum(np.hypot(s, c), 1e-300), 1.0)
+    return np.arctan2(s, c), np.sqrt(-2.0 * np.log(rbar))
 
 
 def _finite_scalar(value, what: str) -> float:
@@ -964,15 +967,16 @@ class ParticleFilter:
         """Summarize the (equally weighted) particles."""
         self._require()
         X = self._X
-        mean = np.mean(X, axis=0)
-        # np.std(X, axis=0), the same operations, with the mean computed once.
+        n = X.shape[0]
+        # np.mean and np.std(X, axis=0): the same operations, with the mean computed once.
+        mean = X.sum(axis=0) / n
         centred = X - mean
         centred *= centred
-        std = np.sqrt(np.mean(centred, axis=0))
+        std = np.sqrt(centred.sum(axis=0) / n)
         mean[[THETA, PHI]], std[[THETA, PHI]] = circular_mean_std(X[:, [THETA, PHI]], axis=0)
         dev = X[:, PHI] - X[:, THETA] - 0.5 * math.pi
         return Estimate(mean=mean, std=std, health_index=self._health, ess=self._ess,
-                        num_particles=X.shape[0], diverged=self._diverged,
+                        num_particles=n, diverged=self._diverged,
                         reinitialized=self._reinitialized,
                         psi=float(circular_mean(dev)),
                         num_reinitializations=self._num_reinit, theta_fit=self._last_fit)
