@@ -58,7 +58,9 @@ def wrap_angle(angle):
             wrapped -= _TWO_PI
         return wrapped
     a = np.asarray(angle, dtype=float)
-    wrapped = a - _TWO_PI * np.rint(a * _INV_TWO_PI)
+    turns = np.rint(a * _INV_TWO_PI)
+    turns *= _TWO_PI  # in place: one temporary array fewer
+    wrapped = a - turns
     # Rounding of the quotient can leave a result a hair outside; -pi becomes pi.
     # (The ndarray method: np.any's dispatch costs as much as the test on 1000 angles.)
     if (np.abs(wrapped) >= math.pi).any():
