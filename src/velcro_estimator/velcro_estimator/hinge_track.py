@@ -141,7 +141,7 @@ def triangulate_rotation(tip_before, tip_after, dphi: float, sigma_tip: float,
     t0 = np.asarray(tip_before, dtype=float).reshape(2)
     t1 = np.asarray(tip_after, dtype=float).reshape(2)
     dphi = float(dphi)
-    if not (np.all(np.isfinite(t0)) and np.all(np.isfinite(t1)) and math.isfinite(dphi)):
+    if not (np.isfinite(t0).all() and np.isfinite(t1).all() and math.isfinite(dphi)):
         raise ValueError('triangulate_rotation: tips and dphi must be finite')
     if not sigma_dphi >= 0.0:
         raise ValueError(f'triangulate_rotation: sigma_dphi must be >= 0, got {sigma_dphi!r}')
@@ -258,7 +258,7 @@ class HingeTrack:
         """
         h = np.asarray(hinge, dtype=float).reshape(2)
         s, std = float(s), float(std)
-        if not (np.all(np.isfinite(h)) and math.isfinite(s) and math.isfinite(std) and std > 0.0):
+        if not (np.isfinite(h).all() and math.isfinite(s) and math.isfinite(std) and std > 0.0):
             raise ValueError('HingeTrack.add: s, hinge and std must be finite, std > 0')
         if self._samples:
             s0, h0, sd0 = self._samples[-1]
@@ -292,18 +292,19 @@ class HingeTrack:
         if n > 2:
             theta[1:-1] = 0.5 * (ang[:-1] + ang[1:])
         cov = None
+        ridge = 1e-9 * np.eye(n)
         for _ in range(cfg.iterations):
             res, J = self._residuals(theta, ds, dH, seg_sd)
-            JtJ = J.T @ J + 1e-9 * np.eye(n)
+            JtJ = J.T @ J + ridge
             try:
                 cov = np.linalg.inv(JtJ)
             except np.linalg.LinAlgError:
                 return None
             step = -cov @ (J.T @ res)
             theta = theta + step
-            if float(np.max(np.abs(step))) < 1e-7:
+            if float(np.abs(step).max()) < 1e-7:
                 break
-        if cov is None or not np.all(np.isfinite(theta)):
+        if cov is None or not np.isfinite(theta).all():
             return None
         kappa = (theta[-1] - theta[-2]) / ds[-1] if ds[-1] > 0.0 else 0.0
         s_now = s[-1] if s_now is None else float(s_now)

@@ -279,7 +279,7 @@ class ThetaEstimator:
         instead of per sample.
         """
         h = np.asarray(hinge, dtype=float).reshape(-1)
-        if h.shape != (2,) or not np.all(np.isfinite(h)):
+        if h.shape != (2,) or not np.isfinite(h).all():
             raise ValueError(f'ThetaEstimator.add: hinge must be a finite (2,), got {hinge!r}')
         var = self.config.point_noise ** 2
         if std is not None:
