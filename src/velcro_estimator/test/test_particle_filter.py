@@ -381,7 +381,6 @@ def test_estimate_fields():
     assert est.num_particles == pf.num_particles
     assert 0.0 <= est.health_index <= 1.0
     assert abs(wrap_angle(est.phi - X[PHI])) < 1e-3
-    assert abs(est.psi) < 0.05
     assert est.theta_fit is None and not est.diverged and not est.reinitialized
     # Circular mean across the wrap-around.
     P = pf.particles.copy()

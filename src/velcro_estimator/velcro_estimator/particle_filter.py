@@ -283,7 +283,6 @@ class Estimate:
 
     mean, std: (5,) in the column order HX, HY, THETA, PHI, R; angles use the
       circular mean and the circular std sqrt(-2 ln Rbar).
-    psi: circular mean of phi - theta - pi/2 (rad), the deviation of eq. (8).
     health_index: z from the last F1 update.
     ess: ESS of the last update. num_particles: N.
     diverged, reinitialized: an update since the last ``predict`` found the
@@ -299,7 +298,6 @@ class Estimate:
     num_particles: int
     diverged: bool
     reinitialized: bool
-    psi: float = 0.0
     num_reinitializations: int = 0
     theta_fit: Optional[ThetaFit] = None
 
@@ -974,11 +972,9 @@ class ParticleFilter:
         centred *= centred
         std = np.sqrt(centred.sum(axis=0) / n)
         mean[[THETA, PHI]], std[[THETA, PHI]] = circular_mean_std(X[:, [THETA, PHI]], axis=0)
-        dev = X[:, PHI] - X[:, THETA] - 0.5 * math.pi
         return Estimate(mean=mean, std=std, health_index=self._health, ess=self._ess,
                         num_particles=n, diverged=self._diverged,
                         reinitialized=self._reinitialized,
-                        psi=float(circular_mean(dev)),
                         num_reinitializations=self._num_reinit, theta_fit=self._last_fit)
 
     # ------------------------------------------------------------------ internals
