@@ -21,8 +21,8 @@ def events_executor() -> 'rclpy.executors.Executor':
     0.51 (listening to the sim), CPU the force loop shares.  It is experimental
     in Jazzy: :func:`run_node` drives it by ``spin_once`` (its ``spin()`` ran a
     500 Hz timer 4 times in 14 s), and the timed nodes keep the wait-set
-    executor (with the sim and the force loop on it too, 2 of 4 demo episodes
-    had rotations under 99 % taut, against none of 6 without).
+    executor (with the sim on it too, and in two of them the force loop, 2 of 4
+    demo episodes had rotations under 99 % taut, against none of 6 without).
     """
     try:
         from rclpy.experimental import EventsExecutor
