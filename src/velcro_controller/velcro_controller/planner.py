@@ -36,7 +36,14 @@ centimetres, as happens near phi - theta = 180 deg).  When more than
 The exploration schedule (beyond the paper) explores before the first peel
 until theta is measured, then whenever the peeled length grew by
 ``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
-most ``explore_turn`` between measurements).
+most ``explore_turn`` between measurements).  The schedule is most of the
+method's cost above Full-Obs on a flat strap (about 1.1 per exploration, 18 per
+episode); it buys corner robustness under noise, which a sparser one loses
+(measured, not kept: a 10 cm spacing, the curvature shortening gated by twice
+its std, and an exploration after a reorientation leaving z > 0.8 took the flat
+ratio from 1.50 to 1.37 but doubled the corner failures at 3 deg noise, 18 -> 36
+of 400 on seed 79).  The gate cannot tell a flat strap from a corner: the
+smoother's curvature std is its prior's, 5-13 /m on both.
 
 The convex margin (beyond the paper) aims steps 1 and 2 at ``phi - theta =
 pi/2 - convex_margin`` instead of pi/2, peeling at ``alpha = theta + pi/4 -
@@ -210,7 +217,8 @@ class PlannerConfig:
     explore_on_divergence: bool = param(True, 'explore when the filter reports divergence '
                                         '(beyond the paper)')
     explore_spacing: float = param(0.05, 'explore once the estimated r grew this much since the '
-                                   'last exploration (0: off; beyond Algorithm 1) [m]',
+                                   'last exploration (0: off; beyond Algorithm 1; a sparser one '
+                                   'loses corners under noise, see the module docstring) [m]',
                                    low=0.0, high=1.0)
     explore_spacing_min: float = param(0.01, 'shortest spacing on a bend [m]', low=0.0,
                                        high=1.0)
