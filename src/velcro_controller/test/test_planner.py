@@ -228,6 +228,7 @@ def test_full_obs_reorients_exactly_then_peels_on_the_bisector():
     ({'guard_curvature': float('inf')}, 'guard_curvature'),
     ({'guard_enabled': 'yes'}, 'guard_enabled'),
     ({'forbidden_margin_deg': 50.0}, 'forbidden_margin_deg'),
+    ({'blind_step': 0.02}, 'blind_step'),
 ])
 def test_config_validation(kwargs, field):
     with pytest.raises((ValueError, TypeError), match=field):
@@ -328,8 +329,33 @@ def test_explore_until_theta_triangulates_before_the_first_peel():
     # Explore, rotate back (the exploration may have turned towards the
     # surface), peel once, explore again (now two hinges: a theta).
     assert [step.phase for step in steps] == ['explore', 'reorient', 'peel', 'explore']
-    # The peel takes Algorithm 1's theta + 45 deg on the prior's theta.
+    # The peel takes Algorithm 1's theta + 45 deg on the prior's theta, for blind_step.
     assert steps[2].action.alpha == pytest.approx(math.pi / 4)
+    assert steps[2].action.d == pytest.approx(cfg.blind_step)
+
+
+def test_blind_probes_double_and_are_not_shortened_by_the_guard():
+    cfg = replace(GUARD, explore_until_theta=True, blind_step=0.003)
+    e = est(0.0, math.pi / 2)
+    e.theta_fit = None
+    # Every particle at phi - theta = 150 deg: a full step would peel ~5 cm.
+    particles = np.tile(e.mean, (300, 1))
+    particles[:, 2] = math.pi / 2 - math.radians(150.0)
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    steps = [planner.next_step(e, particles) for _ in range(6)]
+    assert [s.phase for s in steps] == ['explore', 'reorient', 'peel'] * 2
+    # 3 mm, then 6 mm, neither guarded.
+    assert [s.action.d for s in steps[2::3]] == pytest.approx([0.003, 0.006])
+    assert not any(s.guarded for s in steps)
+    # The doubling stops at step_length.
+    planner = HeuristicPlanner(replace(cfg, blind_step=0.008), np.random.default_rng(0))
+    steps = [planner.next_step(e, particles) for _ in range(6)]
+    assert [s.action.d for s in steps[2::3]] == pytest.approx([0.008, 0.01])
+    # With blind_step = 0 the blind peel is the guarded step_length, which these
+    # particles shorten.
+    planner = HeuristicPlanner(replace(cfg, blind_step=0.0), np.random.default_rng(0))
+    peel = [planner.next_step(e, particles) for _ in range(3)][2]
+    assert peel.phase == 'peel' and peel.guarded and peel.action.d < cfg.step_length
 
 
 def test_shipped_planner_yaml_equals_the_defaults():

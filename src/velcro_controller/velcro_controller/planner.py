@@ -34,7 +34,8 @@ centimetres, as happens near phi - theta = 180 deg).  When more than
 ``guard_explore_baseline`` since the last exploration.
 
 The exploration schedule (beyond the paper) explores before the first peel
-until theta is measured, then whenever the peeled length grew by
+until theta is measured (peeling ``blind_step``, doubled each time, in
+between), then whenever the peeled length grew by
 ``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
 most ``explore_turn`` between measurements).  The schedule is most of the
 method's cost above Full-Obs on a flat strap (about 1.1 per exploration, 18 per
@@ -230,6 +231,11 @@ class PlannerConfig:
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
+    blind_step: float = param(0.003, 'the first peel while theta is unmeasured, doubled on each '
+                              'next one up to step_length, unguarded: short enough not to run '
+                              'away from phi - theta = 150 deg, long enough to move the hinge '
+                              '(0: step_length, guarded; beyond Algorithm 1) [m]',
+                              low=0.0, high=0.1)
 
     def __post_init__(self) -> None:
         _check_range('step_length', self.step_length, 0.0, 0.1, low_open=True)
@@ -263,6 +269,7 @@ class PlannerConfig:
         _check_range('explore_spacing', self.explore_spacing, 0.0, 1.0)
         _check_range('explore_spacing_min', self.explore_spacing_min, 0.0, 1.0)
         _check_range('explore_turn', self.explore_turn, 0.0, math.pi)
+        _check_range('blind_step', self.blind_step, 0.0, self.step_length)
         if (isinstance(self.guard_samples, bool)
                 or not isinstance(self.guard_samples, (int, np.integer))
                 or self.guard_samples < 1):
@@ -421,13 +428,15 @@ class HeuristicPlanner:
                 self._undo_blind = False
                 return PlannedStep(Action(0.0, 0.0, 1, -float(cfg.explore_dphi)), (F1, F2),
                                    False, REORIENT)
-            # theta is not measured yet: do not reorient on the prior; peel one
-            # step as Algorithm 1 would on the prior's centre theta (phi - 90 deg; until
+            # theta is not measured yet: do not reorient on the prior; peel
+            # as Algorithm 1 would on the prior's centre theta (phi - 90 deg; until
             # the hinge moves, the filter's mean theta is that prior's, drifted by
             # resampling), then triangulate the hinge again.
             self._phase = EXPLORE
             prior = mean.copy()
             prior[THETA] = right_angle_theta(mean[PHI])
+            if cfg.blind_step > 0.0:
+                return self._blind_probe(prior)
             step = self._peel(prior, particles, weights)
             if step.phase == EXPLORE:
                 self._phase = REORIENT
@@ -469,6 +478,20 @@ class HeuristicPlanner:
         if kappa > 0.0 and cfg.explore_turn > 0.0:
             spacing = min(spacing, max(cfg.explore_spacing_min, cfg.explore_turn / kappa))
         return float(mean[R]) - self._r_at_explore >= spacing
+
+    def _blind_probe(self, prior: np.ndarray) -> PlannedStep:
+        """
+        Peel ``blind_step * 2**(k - 1)`` in the k-th blind cycle (at most ``step_length``).
+
+        Not guarded: the particles' theta is still the prior's, thinned by
+        resampling (it let a full step run away from phi - theta = 148 deg on an
+        arc), and guarding against all of it shortens every probe to
+        ``guard_min_step``, which moves the hinge too little for a theta fit.
+        """
+        cfg = self.config
+        d = min(cfg.step_length, cfg.blind_step * 2.0 ** (self._blind_explorations - 1))
+        alpha = float(wrap_angle(prior[THETA] + cfg.peel_offset - 0.5 * cfg.convex_margin))
+        return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL)
 
     def _explore(self, mean: np.ndarray, guarded: bool = False) -> PlannedStep:
         self._phase = REORIENT

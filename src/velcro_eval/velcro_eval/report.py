@@ -47,6 +47,7 @@ ABLATION = (
     ('no exploration schedule (z only)', {'explore_spacing': 0.0, 'explore_until_theta': False},
      {}),
     ('no initial triangulation', {'explore_until_theta': False}, {}),
+    ('blind peels of the guarded step_length (no blind probes)', {'blind_step': 0.0}, {}),
     ("explorations of -30 deg (Algorithm 1's side)", {'explore_dphi_deg': -30.0}, {}),
     ('explorations of +20 deg (rejected: a worse hinge about which the force loop turns)',
      {'explore_dphi_deg': 20.0}, {}),
