@@ -490,8 +490,12 @@ class HeuristicPlanner:
         """
         cfg = self.config
         d = min(cfg.step_length, cfg.blind_step * 2.0 ** (self._blind_explorations - 1))
-        alpha = float(wrap_angle(prior[THETA] + cfg.peel_offset - 0.5 * cfg.convex_margin))
-        return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL)
+        return PlannedStep(Action(self._peel_alpha(prior), d, 0, 0.0), (F1,), False, PEEL)
+
+    def _peel_alpha(self, mean: np.ndarray) -> float:
+        """Return alpha of the peeling action: theta + peel_offset - convex_margin / 2."""
+        cfg = self.config
+        return float(wrap_angle(mean[THETA] + cfg.peel_offset - 0.5 * cfg.convex_margin))
 
     def _explore(self, mean: np.ndarray, guarded: bool = False) -> PlannedStep:
         self._phase = REORIENT
@@ -502,7 +506,7 @@ class HeuristicPlanner:
     def _peel(self, mean: np.ndarray, particles: Optional[np.ndarray],
               weights: Optional[np.ndarray]) -> PlannedStep:
         cfg = self.config
-        alpha = float(wrap_angle(mean[THETA] + cfg.peel_offset - 0.5 * cfg.convex_margin))
+        alpha = self._peel_alpha(mean)
         d = cfg.step_length
         if not cfg.guard_enabled:
             return PlannedStep(Action(alpha, d, 0, 0.0), (F1,), False, PEEL)
