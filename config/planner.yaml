@@ -11,7 +11,7 @@ velcro_planner:
     forbidden_margin_deg: 5.0        # forbidden zone: phi - theta < 5 deg or > 175 deg
     explore_on_divergence: true      # explore when the filter reports divergence
     # Look-ahead guard (beyond the paper): predict the peel with eq. (3) on the particles.
-    guard_enabled: true
+    guard_enabled: false             # off: since the blind probes it changes no outcome (planner.py's docstring)
     guard_margin_deg: 10.0           # extra margin the guard keeps from the zone
     guard_curvature: 10.0            # assumed max |surface curvature| (1/m) widening eq. (3)
     guard_max_peel: 0.03             # a particle predicting a larger peel increment is at risk (m)

@@ -31,7 +31,10 @@ increment, and flagging run-away peels (a 1 cm tip move that peels
 centimetres, as happens near phi - theta = 180 deg).  When more than
 ``guard_risk`` of the particles are at risk it halves the step (down to
 ``guard_min_step``), or explores (step 4) instead when the hinge has moved
-``guard_explore_baseline`` since the last exploration.
+``guard_explore_baseline`` since the last exploration.  It is off by default:
+since the blind probes (below), 2700 held-out episodes at 1 and 3 deg of noise
+end exactly the same with it as without it, and 900 more (5 deg, and rotations
+about the estimated hinge) with the same successes and E within 0.1.
 
 The exploration schedule (beyond the paper) explores before the first peel
 until theta is measured (peeling ``blind_step``, doubled each time, in
@@ -200,8 +203,9 @@ class PlannerConfig:
                                       low=0.0, high=math.pi / 4.0)
     forbidden_margin_deg: float = param(5.0, 'forbidden zone: phi - theta < margin or > 180 - '
                                         'margin (Sec. IV-C) [deg]', low=0.0, high=45.0)
-    guard_enabled: bool = param(True, 'look-ahead guard: eq. (3) on the particles before a peel '
-                                '(beyond the paper)')
+    guard_enabled: bool = param(False, 'look-ahead guard: eq. (3) on the particles before a peel '
+                                '(beyond the paper; off: since the blind probes it changes '
+                                'no outcome, see the module docstring)')
     guard_margin_deg: float = param(10.0, 'extra margin the guard keeps from the zone [deg]',
                                     low=0.0, high=45.0)
     guard_risk: float = param(0.05, 'largest particle fraction at risk accepted for a peel',

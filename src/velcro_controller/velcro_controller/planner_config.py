@@ -17,8 +17,8 @@ class PlannerNodeConfig:
                                      low=0.1, high=3600.0)
     estimate_timeout: float = param(5.0, 'longest wait for the estimate after a primitive [s]',
                                     low=0.05, high=600.0)
-    cloud_wait: float = param(0.5, 'extra wait for the matching particle cloud (the guard '
-                              'uses it) [s]', low=0.0, high=10.0)
+    cloud_wait: float = param(0.5, 'extra wait for the matching particle cloud when the guard '
+                              'is on (its only reader) [s]', low=0.0, high=10.0)
     max_steps: int = param(600, 'actions before an episode fails with max_steps', low=1,
                            high=100000)
     max_slack_steps: int = param(3, 'slack primitives in a row that fail an episode', low=1,

@@ -8,8 +8,8 @@ action, cancel works).  An episode is
 evaluation runs -- with two ROS callables injected: *execute* sends the action
 to the force loop as a ``/velcro/execute_primitive`` goal (rotations about the
 estimated hinge) and waits for its result; *estimate* publishes a
-``/velcro/filter_step`` request and waits for the ``/velcro/estimate`` (and
-particle cloud) that reflect it.  An episode starts with a PRETENSION
+``/velcro/filter_step`` request and waits for the ``/velcro/estimate`` (and,
+for the look-ahead guard, the particle cloud) that reflect it.  An episode starts with a PRETENSION
 primitive (tare, then pull along phi0 until taut) and an INITIALIZE request.
 ``FullObsPlanner`` plans on the ground truth instead when the goal asks for
 ``full_obs`` and ``ground_truth_topic`` is set (benchmarking in simulation).
@@ -247,11 +247,11 @@ class PlannerNode(Node):
             estimate = None
         else:
             planner = HeuristicPlanner(config, self.rng)
-            start = self._filter_step(None)
+            start = self._filter_step(None, config.guard_enabled)
             state['belief'] = start
 
             def estimate(plan, outcome: Outcome) -> Belief:
-                belief = self._filter_step(plan)
+                belief = self._filter_step(plan, config.guard_enabled)
                 state['belief'] = belief
                 return belief
 
@@ -355,8 +355,13 @@ class PlannerNode(Node):
             self.rotation_cycles[1] += primitive.cycles
         return conversions.outcome_from_result(primitive)
 
-    def _filter_step(self, plan) -> Belief:
-        """Publish a FilterStep (INITIALIZE when ``plan`` is None) and wait for its estimate."""
+    def _filter_step(self, plan, want_cloud: bool) -> Belief:
+        """
+        Publish a FilterStep (INITIALIZE when ``plan`` is None) and wait for its estimate.
+
+        With ``want_cloud`` (the look-ahead guard is on: the cloud's only reader)
+        also wait up to ``cloud_wait`` for the matching particle cloud.
+        """
         since = time.monotonic()
         with self.cond:
             self.seq += 1
@@ -375,21 +380,27 @@ class PlannerNode(Node):
                 if left <= 0.0:
                     raise EpisodeAborted('estimate_timeout')
                 self.cond.wait(min(left, 0.05))
-            self.cond.wait_for(lambda: seq in self.clouds, self.settings.cloud_wait)
+            cloud = None
+            if want_cloud:
+                self.cond.wait_for(lambda: seq in self.clouds, self.settings.cloud_wait)
+                cloud = self.clouds.get(seq)
             estimate = self.estimates[seq]
-            cloud = self.clouds.get(seq)
         self._spent('estimate', since)
-        particles = None
+        return Belief(estimate_from_msg(estimate),
+                      self._particles(seq, cloud) if want_cloud else None)
+
+    def _particles(self, seq: int, cloud) -> Optional[np.ndarray]:
+        """Return the cloud's particles, or None (logged) when it is missing or malformed."""
         if cloud is None:
             self.get_logger().warn(f'no particle cloud for step {seq}: the guard plans on the '
                                    'estimate alone')
-        else:
-            try:
-                particles = particles_from_cloud(cloud)
-            except ValueError as err:
-                self.get_logger().error(f'particle cloud of step {seq} refused ({err}): the '
-                                        'guard plans on the estimate alone')
-        return Belief(estimate_from_msg(estimate), particles)
+            return None
+        try:
+            return particles_from_cloud(cloud)
+        except ValueError as err:
+            self.get_logger().error(f'particle cloud of step {seq} refused ({err}): the '
+                                    'guard plans on the estimate alone')
+            return None
 
     def _fresh_truth(self) -> StrapState:
         """Return a ground-truth message received after this call (Full-Obs only)."""

@@ -55,7 +55,8 @@ ABLATION = (
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
     ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
     ('no curvature feed-forward', {}, {'theta_curvature_feedforward': False}),
-    ('no look-ahead guard', {'guard_enabled': False}, {}),
+    ('with the look-ahead guard (off in the shipped configuration)', {'guard_enabled': True},
+     {}),
     ('no convex margin (phi - theta = 90 deg)', {'convex_margin_deg': 0.0}, {}),
 )
 ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
@@ -295,8 +296,9 @@ def build_markdown(doc: dict) -> str:
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
         'then explore every 5 cm or sooner on a curved track, +30 deg: toward steep peel '
-        'angles), the look-ahead guard and the convex margin (peel at phi - theta = 80 deg, '
-        'a margin from the run-away peel of a convex bend); '
+        'angles, with blind probes of 3 and 6 mm before theta is measured) and the convex '
+        'margin (peel at phi - theta = 80 deg, a margin from the run-away peel of a convex '
+        'bend); the look-ahead guard is off (since the probes it changes no outcome); '
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
