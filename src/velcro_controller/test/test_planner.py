@@ -242,12 +242,12 @@ def test_config_from_dict_and_yaml(tmp_path):
     with pytest.raises(ValueError, match='unknown'):
         PlannerConfig.from_dict({'bogus': 1})
     path = tmp_path / 'planner.yaml'
-    path.write_text('velcro_planner:\n  ros__parameters:\n    guard_enabled: false\n')
-    assert load_planner_yaml(str(path)).guard_enabled is False
+    path.write_text('velcro_planner:\n  ros__parameters:\n    guard_enabled: true\n')
+    assert load_planner_yaml(str(path)).guard_enabled is True
     path.write_text('other: {}\n')
     with pytest.raises(ValueError, match='ros__parameters'):
         load_planner_yaml(str(path))
-    assert replace(cfg, guard_enabled=False).guard_enabled is False
+    assert replace(cfg, guard_enabled=True).guard_enabled is True
 
 
 def test_shipped_planner_yaml_loads():

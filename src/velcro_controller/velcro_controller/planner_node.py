@@ -221,6 +221,8 @@ class PlannerNode(Node):
                           forbidden_margin_deg=config.forbidden_margin_deg)
         full_obs = method == 'full_obs'
         state = {'belief': None}
+        self.get_logger().info(f'episode: {method}, look-ahead guard '
+                               f'{"on" if config.guard_enabled else "off"}')
 
         def cancelled() -> str:
             if not self.context.ok():

@@ -42,8 +42,11 @@ def test_eval_scenario_file_and_plot(tmp_path):
     path.write_text(SCENARIO)
     out = tmp_path / 'out.json'
     plots = tmp_path / 'plots'
+    planner = tmp_path / 'planner.yaml'
+    planner.write_text('velcro_planner:\n  ros__parameters:\n    guard_enabled: true\n')
     rc = evaluate.main(['--scenario', str(path), '--episodes', '2', '--workers', '1',
-                        '--quiet', '--no-guard', '--plot', str(plots), '--json', str(out)])
+                        '--quiet', '--planner-config', str(planner), '--no-guard',
+                        '--plot', str(plots), '--json', str(out)])
     assert rc == 0
     doc = json.loads(out.read_text())
     assert list(doc['results']['full_obs']) == ['short_flat']

@@ -122,8 +122,9 @@ def test_failure_reasons(monkeypatch, mode, reason):
 
 
 def test_guard_switch_and_config_validation():
-    cfg = ep.with_guard(EpisodeConfig(), False)
-    assert cfg.planner.guard_enabled is False
+    cfg = ep.with_guard(EpisodeConfig(), True)
+    assert cfg.planner.guard_enabled is True
+    assert ep.with_guard(cfg, False).planner.guard_enabled is False
     assert replace(cfg, noise_deg=2.0).noise_deg == 2.0
     with pytest.raises(ValueError, match='noise_deg'):
         EpisodeConfig(noise_deg=-1.0)

@@ -60,11 +60,17 @@ def check_sane(result: dict, max_tension: float = 30.0) -> None:
     assert 0.0 <= result['rotation_taut_fraction'] <= 1.0
 
 
-@pytest.mark.parametrize('name, offset', [('short_flat', 0), ('short_arc', 1)])
-def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset):
+@pytest.mark.parametrize('name, offset, guard', [('short_flat', 0, False), ('short_arc', 1, True)])
+def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset, guard):
     truth = f'/test_private/truth_{os.getpid()}_{offset}'
+    extra = []
+    if guard:
+        # The look-ahead guard (off by default) plans on the particle cloud.
+        params = tmp_path / 'guard.yaml'
+        params.write_text('velcro_planner:\n  ros__parameters:\n    guard_enabled: true\n')
+        extra = ['--params', str(params)]
     result = run_demo(tmp_path, domain_env(offset), '--scenario', str(SCENARIOS), '--name', name,
-                      '--truth-topic', truth)
+                      '--truth-topic', truth, *extra)
     assert result['success'], result['output'][-3000:]
     assert result['returncode'] == 0
     # Every node stops by itself on SIGINT: none needed Graph.stop's SIGTERM or SIGKILL.
@@ -79,6 +85,10 @@ def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset):
     assert 15.0 < result['cost'] < 60.0
     assert result['max_tension_n'] < 30.0
     assert result['hinge_rmse_m'] < 0.03
+    planner_log = (tmp_path / 'logs' / 'planner.log').read_text()
+    assert f'look-ahead guard {"on" if guard else "off"}' in planner_log
+    # With the guard on, every step's particle cloud arrived and was decoded.
+    assert 'no particle cloud' not in planner_log and 'refused' not in planner_log
 
 
 def test_sim_swap_with_another_arm_publisher(tmp_path):
