@@ -308,7 +308,7 @@ class StrapSim(SurfaceStrap):
         tips = np.empty((count + 1, 2))
         path[0] = self.true_state()
         tips[0] = self._tip
-        # The surface pose at the hinge, evaluated again only when the hinge moves.
+        # The surface pose (x, y, θ) at the hinge, evaluated again only when the hinge moves.
         hinge = self._surface.pose(self._s)
         for k in range(1, count + 1):
             if not self._finished:
@@ -322,7 +322,7 @@ class StrapSim(SurfaceStrap):
                         self._s = self._length
                         self._finished = True
                     else:
-                        self._s = max(self._s, self._solve_hinge(g, g_hinge, hinge[THETA]))
+                        self._s = max(self._s, self._solve_hinge(g, g_hinge, hinge[2]))
                     hinge = self._surface.pose(self._s)
                 self._tip = tip
                 self._update_phi(hinge)
