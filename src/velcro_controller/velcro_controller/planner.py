@@ -47,7 +47,10 @@ episode); it buys corner robustness under noise, which a sparser one loses
 its std, and an exploration after a reorientation leaving z > 0.8 took the flat
 ratio from 1.50 to 1.37 but doubled the corner failures at 3 deg noise, 18 -> 36
 of 400 on seed 79).  The gate cannot tell a flat strap from a corner: the
-smoother's curvature std is its prior's, 5-13 /m on both.
+smoother's curvature std is its prior's, 5-13 /m on both.  Cheaper
+explorations lose arcs when rotations turn about the estimated hinge (also
+measured, not kept; docs/graph_vs_core.md): +20 deg out and back, or 20 deg to
+the other side of the target with no turn back.
 
 The convex margin (beyond the paper) aims steps 1 and 2 at ``phi - theta =
 pi/2 - convex_margin`` instead of pi/2, peeling at ``alpha = theta + pi/4 -

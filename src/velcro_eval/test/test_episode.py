@@ -130,6 +130,8 @@ def test_guard_switch_and_config_validation():
         EpisodeConfig(noise_deg=-1.0)
     with pytest.raises(ValueError, match='num_particles'):
         EpisodeConfig(num_particles=0)
+    with pytest.raises(ValueError, match='path_samples'):
+        EpisodeConfig(path_samples=0)
     with pytest.raises(ValueError, match='method'):
         run_episode(make_scenario('flat', 0, 0), 'oracle', make_rngs(0, 'flat', 0))
 
@@ -145,3 +147,19 @@ def test_filter_sigma_beta_follows_the_simulated_noise():
     # No noise: sigma_1 must stay > 0, so the parameters' value is kept.
     exact = EpisodeConfig(noise_deg=0.0, filter_overrides={'sigma_beta_deg': 1.0})
     assert make_filter(exact, rng).config.sigma_beta == pytest.approx(math.radians(1.0))
+
+
+@pytest.mark.parametrize('samples', (12, 60))
+def test_rotations_about_the_estimate_give_the_path_fit_path_samples_tips(monkeypatch, samples):
+    seen = []
+    fit = ep.executed_rotation
+
+    def spy(path, *args):
+        seen.append(len(path))
+        return fit(path, *args)
+
+    monkeypatch.setattr(ep, 'executed_rotation', spy)
+    cfg = EpisodeConfig(execution='estimated_hinge', path_samples=samples, max_steps=4)
+    run_episode(make_scenario('flat', 0, 0), 'pf_heuristic', make_rngs(0, 'flat', 0), cfg)
+    # The tips strictly between the rotation's start and end.
+    assert seen and set(seen) == {samples - 1}

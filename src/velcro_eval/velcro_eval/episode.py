@@ -83,6 +83,10 @@ class EpisodeConfig:
         path_fit: with 'estimated_hinge', measure the executed angle from the tip
             path as the estimator node does (``EstimatorNodeConfig.rotation_path_fit``).
         path_noise: radial scatter of that path [m] (the tautness loop's error).
+        path_samples: tips of a rotation's path that the fit sees (the estimator
+            node keeps them at 200 Hz: a median 164 per exploration in
+            ``loop_sim``'s default flat episode; the sim's 10 sub-steps leave 9,
+            too few to estimate the fit's own scatter).
     """
 
     noise_deg: float = 1.0
@@ -101,6 +105,7 @@ class EpisodeConfig:
     execution: str = 'ideal'
     path_fit: bool = True
     path_noise: float = 1e-4
+    path_samples: int = 100
 
     def __post_init__(self) -> None:
         if self.execution not in EXECUTIONS:
@@ -116,7 +121,7 @@ class EpisodeConfig:
                 or int(self.num_particles) != self.num_particles):
             raise ValueError(
                 f'EpisodeConfig.num_particles must be a positive int, got {self.num_particles!r}')
-        for name in ('max_steps', 'max_slack_steps', 'trace_particles'):
+        for name in ('max_steps', 'max_slack_steps', 'trace_particles', 'path_samples'):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f'EpisodeConfig.{name} must be an int >= 1, got {value!r}')
@@ -284,7 +289,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
             centre = np.asarray(belief['last'].estimate.mean, dtype=float)[[HX, HY]]
             motion = sim.rotate_about_hinge(
                 rotation_about(np.asarray(sim.tip, dtype=float), centre,
-                               np.asarray(sim.hinge, dtype=float), action.dphi))
+                               np.asarray(sim.hinge, dtype=float), action.dphi),
+                samples=config.path_samples)
             tips = np.asarray(motion.tips, dtype=float)[1:-1]
             belief['path'] = tips + config.path_noise * path_rng.standard_normal(tips.shape)
         else:

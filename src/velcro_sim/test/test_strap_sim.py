@@ -177,6 +177,18 @@ def test_path_shape_follows_substeps():
     assert motion.peeled == 0.0 and not motion.slack
 
 
+def test_a_rotation_samples_its_arc_as_asked_and_ends_the_same():
+    dense, plain = (StrapSim(_flat(), SimConfig(substeps=7), np.random.default_rng(0))
+                    for _ in range(2))
+    motion = dense.rotate_about_hinge(0.2, samples=40)
+    assert motion.path.shape == (41, 5) and motion.tips.shape == (41, 2)
+    plain.rotate_about_hinge(0.2)
+    np.testing.assert_allclose(dense.true_state(), plain.true_state(), atol=1e-15)
+    np.testing.assert_allclose(dense.tip, plain.tip, atol=1e-15)
+    with pytest.raises(ValueError, match='samples'):
+        dense.rotate_about_hinge(0.2, samples=0)
+
+
 def test_finished_when_the_whole_strap_is_peeled():
     sc = gen.generate('arc', np.random.default_rng(6))
     sim = StrapSim(sc, None, np.random.default_rng(0))

@@ -331,16 +331,20 @@ class StrapSim(SurfaceStrap):
         return Motion(path=path, peeled=self._s - s_start, slack=self.slack,
                       finished=self._finished, tips=tips)
 
-    def rotate_about_hinge(self, dphi: float) -> Motion:
+    def rotate_about_hinge(self, dphi: float, samples: Optional[int] = None) -> Motion:
         """
         Rotate the tip about the true hinge by ``dphi`` (rad): the ideal non-peeling action.
 
         The tip keeps its distance to the hinge (r when taut), so nothing
         peels (g(s_h) = 0 and g is non-increasing). A slack strap stays slack;
         see ``retension``. After the strap is finished this is a no-op.
+        ``samples`` sub-steps the arc (default ``substeps``): nothing peels on
+        it, so they only sample the tip path more densely.
         """
         dphi = _finite(dphi, 'dphi')
-        count = self._config.substeps
+        count = self._config.substeps if samples is None else int(samples)
+        if count < 1:
+            raise ValueError(f'rotate_about_hinge: samples must be >= 1, got {samples!r}')
         if self._finished:
             return self._idle_motion()
         hx, hy, theta = self._surface.pose(self._s)
