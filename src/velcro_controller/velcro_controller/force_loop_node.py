@@ -170,6 +170,8 @@ class ForceLoopNode(Node):
         msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in t)
         self.bias_pub.publish(msg)
         self.bias_published = True
+        self.get_logger().info(f'tare: bias force ({f[0]:.3f}, {f[1]:.3f}, {f[2]:.3f}) N in '
+                               f"'{msg.header.frame_id}'")
 
     # -- the action server -----------------------------------------------------------------
     def _accept(self, msg) -> GoalResponse:
