@@ -13,6 +13,7 @@ velcro_force_loop:
     stale_timeout: 0.05                  # input older than this stops the primitive [s]
     path_velocity: 0.25                  # tangential tip velocity limit (URScript movel's default) [m/s]
     rotation_rate: 0.75                  # angular rate limit of a rotation (the loop tracks hinge error x rate; 1.0 failed a corner) [rad/s]
+    rotation_hinge_error: 0.003          # hinge error a rotation's start is slowed for: its radius error's acceleration stays within the tension margin [m]
     path_acceleration: 1.2               # tangential tip acceleration limit (URScript movel's default) [m/s^2]
     path_jerk: 100.0                     # tangential tip jerk limit (1.2 m/s^2 in 12 ms; 20: 5-11 % longer episodes, as taut) [m/s^3]
     pretension_speed: 0.002              # tip speed while pulling until taut [m/s]

@@ -213,7 +213,9 @@ def test_a_rotation_about_a_far_hinge_slows_down_before_the_force_limit(slowing,
     peak 8.2 N; without it (force_limit_lag 0) the strap reached 19-32 N
     before the loop, 22 ms behind its arm, could stop.
     """
-    config = ForceLoopConfig(strap_ea=4000.0, force_limit_lag=0.03 if slowing else 0.0)
+    # rotation_hinge_error 0: the rotation starts at full acceleration either way.
+    config = ForceLoopConfig(strap_ea=4000.0, force_limit_lag=0.03 if slowing else 0.0,
+                             rotation_hinge_error=0.0)
     rig = Rig(delay=6, lag=0.01, ea=4000.0, config=config)
     _pretension(rig)
     rig.strap.peel_force = lambda tip, r: 1000.0          # stuck: nothing peels
@@ -261,9 +263,10 @@ def test_stiff_strap_rotation_never_peels(offset):
     The default, stiff strap (EA = 4 kN: 0.1 mm of stretch is 4 N at r = 10 cm).
 
     About the true hinge it stays taut; about a hinge 1 cm off it never peels,
-    but it is not kept taut throughout (measured 0.36-0.98 of the cycles,
-    depending on the direction of the error): a known limit of regulating a
-    stiff strap by position (see the issue note).
+    but it is not kept taut throughout (measured 0.77-0.97 of the cycles,
+    depending on the direction of the error; 0.28-0.97 before the slow start
+    and the learnt slack rate below): a known limit of regulating a stiff strap
+    by position.
     """
     rig = Rig(delay=3, lag=0.01, ea=4000.0)
     _pretension(rig)
@@ -274,6 +277,67 @@ def test_stiff_strap_rotation_never_peels(offset):
     assert rig.strap.r - r0 <= 0.002
     if offset == (0.0, 0.0):
         assert result.taut_fraction >= 0.99
+
+
+def _slack_spells(tensions, threshold):
+    taut = np.asarray(tensions) > threshold
+    return int(np.sum(taut[:-1] & ~taut[1:]))
+
+
+@pytest.mark.parametrize('dphi_deg', [30.0, -30.0])
+@pytest.mark.parametrize('error, taut', [(0.003, 0.9), (-0.003, 0.9), (0.005, 0.8), (-0.005, 0.8)])
+def test_a_short_stiff_strap_turns_taut_about_a_hinge_millimetres_off(error, taut, dphi_deg):
+    """
+    The first rotation of an episode: r = 10 cm (40 N/mm), the hinge off across the strap.
+
+    Its error is the direction error of the beta it came from (1 deg is 1.7 mm at
+    10 cm; the ROS graph's first rotations measured 2.3 and 3.4 mm).  With the start
+    slowed for ``rotation_hinge_error`` (3 mm) and the learnt slack rate, noise-free:
+    0.93-1.00 of the cycles taut at 3 mm, 0.85-0.92 at 5 mm; before them, for the
+    sign of the error that turns the tip toward the hinge first, 0.79 and 0.58.
+    """
+    rig = Rig(delay=3, lag=0.01, ea=4000.0)
+    _pretension(rig)
+    r0 = rig.strap.r
+    hinge = rig.strap.hinge + np.array([error, 0.0])
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(dphi_deg), hinge=tuple(hinge)))
+    assert result.success, result.reason
+    assert result.taut_fraction >= taut
+    assert rig.strap.r - r0 <= 0.001
+
+
+def test_only_short_rotations_start_slower():
+    """The slow start scales with k = EA / r: at r = 30 cm a rotation is not slowed."""
+    durations = {}
+    for r in (0.1, 0.3):
+        for error in (0.0, 0.003):
+            rig = Rig(config=ForceLoopConfig(strap_ea=4000.0, rotation_hinge_error=error),
+                      ea=4000.0, r=r)
+            _pretension(rig)
+            start = rig.t
+            rig.run(Goal(NON_PEELING, delta_phi=math.radians(30.0), hinge=tuple(rig.strap.hinge)))
+            durations[r, error] = rig.t - start
+    assert durations[0.1, 0.003] > durations[0.1, 0.0] + 0.1
+    assert durations[0.3, 0.003] == pytest.approx(durations[0.3, 0.0], abs=0.01)
+
+
+def test_a_slack_spell_teaches_the_ramp_the_rate_the_hinge_error_grows_at():
+    """
+    Slack, the tension reads zero: the ramp integrator cannot learn the radius error's rate.
+
+    The slack search's mean rate over the spell is that rate; given to the ramp, the
+    strap stays taut after the first spell.  Measured (full acceleration, hinge 5 mm
+    off, 30 deg): one spell and 0.81 of the cycles taut; without it, three spells, 0.59.
+    """
+    config = ForceLoopConfig(strap_ea=4000.0, rotation_hinge_error=0.0)
+    rig = Rig(delay=3, lag=0.01, ea=4000.0, config=config)
+    _pretension(rig)
+    n0 = len(rig.tensions)
+    hinge = rig.strap.hinge + np.array([0.005, 0.0])
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(30.0), hinge=tuple(hinge)))
+    assert result.success, result.reason
+    assert _slack_spells(rig.tensions[n0:], config.tension_threshold) == 1
+    assert result.taut_fraction >= 0.75
 
 
 def test_a_slack_stiff_strap_is_taken_up_without_a_limit_cycle():

@@ -108,16 +108,48 @@ def test_divergence_flag_forces_exploration():
     assert planner.next_step(e).phase == 'explore'
 
 
-def test_a_requested_exploration_comes_next_in_any_phase():
-    planner = HeuristicPlanner(ALG1, np.random.default_rng(0))
+@pytest.mark.parametrize('explore_dphi_deg', [30.0, -45.0])
+def test_a_requested_exploration_comes_next_in_any_phase_toward_shallow_peel(
+        explore_dphi_deg):
+    # The loop requests it after a peel stopped at the force limit: psi is steep.
+    cfg = replace(ALG1, explore_dphi=math.radians(explore_dphi_deg))
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
     aligned = est(0.0, math.pi / 2)
     assert planner.next_step(aligned).phase == 'peel'
     for _ in range(2):          # after a peel (explore phase) and after an exploration
         planner.request_exploration()
         step = planner.next_step(aligned)
-        assert step.phase == 'explore' and step.action.dphi == ALG1.explore_dphi
+        assert step.phase == 'explore'
+        assert step.action.dphi == pytest.approx(-math.radians(abs(explore_dphi_deg)))
     # Then Algorithm 1 goes on: reorient (here already aligned), peel.
     assert planner.next_step(aligned).phase == 'peel'
+
+
+def test_a_force_limit_stop_in_the_blind_phase_turns_shallow_and_probes_from_there():
+    """
+    A blind probe that stopped at the force limit is not followed by the steep turn.
+
+    On the ROS graph a steep start (arc 2 of seed 0) stopped three probes in a row
+    at 30 N, each followed by +30 deg, and failed; turned shallow, it peels.
+    """
+    cfg = PlannerConfig()                 # the shipped one: explorations of +30 deg
+    assert cfg.explore_until_theta and cfg.explore_dphi > 0.0
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    e = est(0.0, math.pi / 2)
+    e.theta_fit = None
+    steps = [planner.next_step(e) for _ in range(3)]
+    assert [step.phase for step in steps] == ['explore', 'reorient', 'peel']
+    planner.request_exploration()
+    turn = planner.next_step(e)
+    assert turn.phase == 'explore' and turn.action.dphi == pytest.approx(-cfg.explore_dphi)
+    # Not undone: the strap turned shallow, and the next probe starts from there
+    # (Algorithm 1's alpha on the prior's theta, phi - 90 deg, of the new phi).
+    shallow = est(0.0, math.pi / 2 - cfg.explore_dphi)
+    shallow.theta_fit = None
+    probe = planner.next_step(shallow)
+    assert probe.phase == 'peel'
+    assert probe.action.alpha == pytest.approx(
+        math.pi / 2 - cfg.explore_dphi - math.pi / 2 + cfg.peel_offset - cfg.convex_margin / 2)
 
 
 def test_forbidden_zone_rule():

@@ -16,11 +16,14 @@ with a few cycles of delay:
 
 plus, in rotations, a second integrator of the same error (zero at
 ``regulation_ramp`` x bandwidth) that tracks the ramp of the radius error
-when rotating about a wrong hinge; and, while the strap is slack, a
-pull-out that starts slow and speeds up the longer it stays slack (a stiff
-strap turns a fast search into an overshoot and a limit cycle)
+when rotating about a wrong hinge (a slack spell hands it the rate the
+search needed); and, while the strap is slack, a pull-out that starts slow
+and speeds up the longer it stays slack (a stiff strap turns a fast search
+into an overshoot and a limit cycle).  A short rotation also starts slowly:
+its angular acceleration is bounded so that the radius error of a hinge
+``rotation_hinge_error`` off stays within the tension margin.
 
-with T the low-passed, tared in-plane tension (``ArmModel.force_in_plane``,
+T is the low-passed, tared in-plane tension (``ArmModel.force_in_plane``,
 ``beta_and_tension``).  During a non-peel (rotation about the *estimated*
 hinge) the target keeps the strap taut below the peel force -- a rotation
 first waits at its start point until the tension has come down from the
@@ -111,6 +114,10 @@ class ForceLoopConfig:
     rotation_rate: float = param(0.75, 'angular rate limit of a rotation about the hinge '
                                  '(the tautness loop tracks hinge error x rate; 1.0 failed '
                                  'a corner) [rad/s]', low=0.01, high=10.0)
+    rotation_hinge_error: float = param(0.003, 'hinge error whose radius-error acceleration '
+                                        'the start of a rotation keeps within the tension '
+                                        'margin (slows short, stiff rotations; 0: off) [m]',
+                                        low=0.0, high=0.05)
     path_acceleration: float = param(1.2, "tangential tip acceleration limit (URScript movel's "
                                      'default) [m/s^2]', low=1e-3, high=20.0)
     path_jerk: float = param(100.0, 'tangential tip jerk limit (1.2 m/s^2 within 12 ms; at '
@@ -413,6 +420,7 @@ class ForceLoop:
         self._above = 0
         self._hold_peak = 0.0
         self._slack_since: Optional[float] = None
+        self._slack_offset = 0.0                  # the offset when the slack spell began
         self._taut_since: Optional[float] = None
         self._last_good_direction: Optional[np.ndarray] = None
         self._bearing: Optional[float] = None     # of the nominal tip about the hinge
@@ -464,7 +472,9 @@ class ForceLoop:
                 # error) x (angular rate): bound the rate, not only the tip speed.
                 limits = PathLimits(min(self.config.path_velocity,
                                         self.config.rotation_rate * radius),
-                                    self.config.path_acceleration, self.config.path_jerk)
+                                    min(self.config.path_acceleration,
+                                        self._rotation_acceleration(radius) * radius),
+                                    self.config.path_jerk)
                 traj = TipTrajectory.arc(tip, goal.hinge, goal.delta_phi, limits)
             else:
                 travel = goal.distance or self.config.pretension_travel
@@ -789,12 +799,14 @@ class ForceLoop:
             self._taut_since = None
             if self._slack_since is None:
                 self._slack_since = now
+                self._slack_offset = self._offset
             rate = max(rate, self._slack_search_speed(radius, now - self._slack_since))
         else:
             # A slack spell ends once the strap has stayed taut for a lag, not on
             # one noisy sample.
             if self._taut_since is None:
                 self._taut_since = now
+                self._learn_slack_rate(now, goal)
             if now - self._taut_since >= cfg.force_limit_lag:
                 self._slack_since = None
                 self._held_taut = True
@@ -831,6 +843,46 @@ class ForceLoop:
                     return self._start_retension(q, out, tension)
                 return CycleOutput(q, self._finish(True, ''), None)
         return CycleOutput(q, None, self._feedback(progress, tension))
+
+    def _rotation_acceleration(self, radius: float) -> float:
+        """
+        Return the angular acceleration [rad/s^2] a rotation of ``radius`` may start with.
+
+        About a hinge ``e`` off, the radius error accelerates at ``e dw/dt``; the
+        regulation (a type-2 loop of gain K = bandwidth and ramp zero z) tracks
+        that with a stretch error of ``e dw/dt / (K z)``, a tension error k times
+        that (k = EA / r).  Kept within the margin between the target and the
+        tautness threshold, ``dw/dt <= margin K z r / (EA e)``.  At the defaults
+        a 10 cm strap starts a rotation at 2.5 rad/s^2 (0.25 m/s^2 at the tip),
+        and one over 22 cm is not slowed.
+        """
+        cfg = self.config
+        kz = cfg.regulation_bandwidth ** 2 * cfg.regulation_ramp
+        if cfg.rotation_hinge_error <= 0.0 or kz <= 0.0:
+            return math.inf
+        margin = max(cfg.target_tension - self.taut_threshold, 0.1 * cfg.target_tension)
+        return margin * kz * radius / (cfg.strap_ea * cfg.rotation_hinge_error)
+
+    def _learn_slack_rate(self, now: float, goal: Goal) -> None:
+        """
+        Give the ramp integrator the offset rate a rotation's slack search needed.
+
+        Slack, the tension reads zero whatever the radius error, and the search
+        (not the ramp) took the offset out until the strap was taut again: the
+        mean rate of that spell is the rate at which the radius error grows.  Left
+        to the integrator, which learnt it at a slack strap's fixed error, the
+        loop lets the strap go slack again (measured on a stiff strap 5 mm off
+        its hinge: three spells in one rotation, taut 59 % of the cycles).
+        """
+        cfg = self.config
+        if self._slack_since is None or goal.type != NON_PEELING or self._relaxing \
+                or cfg.regulation_ramp <= 0.0:
+            return
+        spell = now - self._slack_since
+        if spell < cfg.force_limit_lag:
+            return                  # a flicker of noise, not a spell the search measured
+        mean_rate = (self._offset - self._slack_offset) / spell
+        self._ramp = min(max(self._ramp, mean_rate), cfg.regulation_rate)
 
     def _start_retension(self, q: np.ndarray, out: np.ndarray, tension: float) -> CycleOutput:
         """After a peel or rotation that ended slack: pull out along the strap, or 'detached'."""

@@ -30,7 +30,8 @@ no peel force) is the one failure the loop recovers from, up to
 ``max_force_limit_stops`` times in a row: the strap would not follow within
 the limit, so psi is steeper than the estimate says (the peel force grows as
 1 / (1 + cos psi)).  The filter predicts the part of the peel that was done,
-and the planner explores before it peels again.
+and the planner explores, turning toward shallow peel angles, before it peels
+again.
 """
 
 from __future__ import annotations

@@ -422,8 +422,11 @@ class HeuristicPlanner:
         if self._r_at_explore is None:
             self._r_at_explore = float(mean[R])
         if self._exploration_requested:
+            # A peel stopped at the force limit: psi is steeper than estimated, so
+            # this exploration turns toward shallow peel angles and is not undone.
             self._exploration_requested = False
-            return self._explore(mean)
+            self._undo_blind = False
+            return self._explore(mean, dphi=-abs(float(cfg.explore_dphi)))
         blind = (cfg.explore_until_theta and getattr(estimate, 'theta_fit', None) is None
                  and self._blind_explorations < 3)
         if blind:
@@ -506,11 +509,12 @@ class HeuristicPlanner:
         cfg = self.config
         return float(wrap_angle(mean[THETA] + cfg.peel_offset - 0.5 * cfg.convex_margin))
 
-    def _explore(self, mean: np.ndarray, guarded: bool = False) -> PlannedStep:
+    def _explore(self, mean: np.ndarray, guarded: bool = False,
+                 dphi: Optional[float] = None) -> PlannedStep:
         self._phase = REORIENT
         self._r_at_explore = float(mean[R])
-        return PlannedStep(Action(0.0, 0.0, 1, float(self.config.explore_dphi)),
-                           (F1, F2, F3), True, EXPLORE, guarded)
+        dphi = float(self.config.explore_dphi) if dphi is None else dphi
+        return PlannedStep(Action(0.0, 0.0, 1, dphi), (F1, F2, F3), True, EXPLORE, guarded)
 
     def _peel(self, mean: np.ndarray, particles: Optional[np.ndarray],
               weights: Optional[np.ndarray]) -> PlannedStep:
