@@ -24,5 +24,5 @@ velcro_planner:
     explore_spacing_min: 0.01        # shortest spacing on a bend (m)
     explore_turn_deg: 3.0            # theta turn the track curvature may add between explorations
     explore_until_theta: true        # explore before the first peel and until theta is measured
-    blind_step: 0.003                # first peel while theta is unmeasured (m), doubled each time, unguarded
+    blind_step: 0.005                # first peel while theta is unmeasured (m), doubled each time, unguarded
     explore_on_health: true          # Algorithm 1's exploration with probability z

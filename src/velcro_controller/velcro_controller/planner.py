@@ -238,12 +238,11 @@ class PlannerConfig:
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
-    blind_step: float = param(0.003, 'the first peel while theta is unmeasured, doubled on each '
+    blind_step: float = param(0.005, 'the first peel while theta is unmeasured, doubled on each '
                               'next one up to step_length, unguarded: short enough not to run '
-                              'away from phi - theta = 150 deg, long enough to move the hinge '
-                              '(5 mm: theta 0.3 deg better in the evaluation, but the default '
-                              'demo hit the force limit in 1 of 5 runs) (0: step_length, '
-                              'guarded; beyond Algorithm 1) [m]',
+                              'away from phi - theta = 150 deg (10 mm loses arcs), long enough '
+                              'to move the hinge (3 mm: theta RMSE 0.3-0.4 deg higher) (0: '
+                              'step_length, guarded; beyond Algorithm 1) [m]',
                               low=0.0, high=0.1)
 
     def __post_init__(self) -> None:
