@@ -293,7 +293,7 @@ def test_a_short_stiff_strap_turns_taut_about_a_hinge_millimetres_off(error, tau
     Its error is the direction error of the beta it came from (1 deg is 1.7 mm at
     10 cm; the ROS graph's first rotations measured 2.3 and 3.4 mm).  With the start
     slowed for ``rotation_hinge_error`` (3 mm) and the learnt slack rate, noise-free:
-    0.93-1.00 of the cycles taut at 3 mm, 0.85-0.92 at 5 mm; before them, for the
+    0.92-1.00 of the cycles taut at 3 mm, 0.85-0.92 at 5 mm; before them, for the
     sign of the error that turns the tip toward the hinge first, 0.79 and 0.58.
     """
     rig = Rig(delay=3, lag=0.01, ea=4000.0)
