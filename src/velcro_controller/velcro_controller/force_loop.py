@@ -860,6 +860,8 @@ class ForceLoop:
         kz = cfg.regulation_bandwidth ** 2 * cfg.regulation_ramp
         if cfg.rotation_hinge_error <= 0.0 or kz <= 0.0:
             return math.inf
+        # The tare keeps the threshold under the target; a floor keeps a threshold
+        # raised near it by sensor noise from stalling every rotation.
         margin = max(cfg.target_tension - self.taut_threshold, 0.1 * cfg.target_tension)
         return margin * kz * radius / (cfg.strap_ea * cfg.rotation_hinge_error)
 

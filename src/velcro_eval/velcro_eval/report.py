@@ -297,15 +297,16 @@ def build_markdown(doc: dict) -> str:
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
         'then explore every 5 cm or sooner on a curved track, +30 deg: toward steep peel '
-        'angles, with blind probes of 3 and 6 mm before theta is measured) and the convex '
+        'angles, with blind probes of 5 and 10 mm before theta is measured) and the convex '
         'margin (peel at phi - theta = 80 deg, a margin from the run-away peel of a convex '
         'bend); the look-ahead guard is off (since the probes it changes no outcome); '
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
         'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8), 5150 and 9090 '
-        '(the exploration angle); this report uses others, but its arc result for +20 deg '
-        '(ablation below) was seen before +30 deg was kept.',
+        "(the exploration angle) and 421-425 (the blind probe's length); this report uses "
+        'others, but its arc result for +20 deg (ablation below) was seen before +30 deg was '
+        'kept.',
         '',
         "## The paper's protocol (200 configurations per shape, 1 deg noise)",
         '',
