@@ -7,7 +7,8 @@ from velcro_controller.conversions import outcome_from_result
 
 
 def result(**fields):
-    base = {'success': True, 'reason': '', 'detached': False, 'taut': True, 'executed': 1.0}
+    base = {'success': True, 'reason': '', 'detached': False, 'taut': True, 'executed': 1.0,
+            'tension': 4.2}
     base.update(fields)
     return SimpleNamespace(**base)
 
@@ -23,3 +24,4 @@ def test_outcomes_of_results():
     assert slack.slack and not slack.finished
     taut = outcome_from_result(result())
     assert not (taut.slack or taut.finished or taut.failure) and taut.executed == 1.0
+    assert taut.tension == 4.2      # the end tension the loop judges a rise on

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
 from velcro_controller.planner import PlannedStep
+from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator.strap_model import Action
 
 PEEL = PlannedStep(Action(0.0, 0.01, 0, 0.0), ('F1',), False, 'peel')
@@ -114,3 +115,55 @@ def test_a_peel_stopped_at_the_force_limit_is_a_partial_peel_then_an_exploration
     result = run_loop(Explorer([PEEL]), lambda s: Outcome(failure='force_limit'),
                       estimate, belief(), LoopConfig(max_force_limit_stops=0))
     assert result.reason == 'force_limit' and result.steps == 1
+
+
+def test_a_peel_whose_end_tension_rose_asks_for_an_exploration():
+    # End tensions of ten peels: three to build the reference (median 4 N), a rise
+    # to 6.5 N (> 1.5 x 4), 5.9 N within 1.5 x 4.1, 9 N over 1.5 x 4.2 (the median of
+    # the last five, risen ones included), then back to 4 N.
+    tensions = iter([4.0, 3.8, 4.2, 6.5, 5.9, 9.0, 4.1, None, 4.0, 4.3])
+    planner = Explorer([PEEL] * 10)
+    result = run_loop(planner, lambda s: Outcome(tension=next(tensions)),
+                      lambda s, o: belief(), belief(), LoopConfig(tension_rise=1.5, max_steps=10))
+    assert planner.requests == [4, 6] and result.tension_rises == 2
+    assert result.reason == 'max_steps' and result.steps == 10
+    # Off (0), or an executor that measures no tension (the ideal evaluation): never.
+    for config, values in ((LoopConfig(max_steps=4), [4.0] * 3 + [9.0]),
+                           (LoopConfig(tension_rise=1.5, max_steps=4), [None] * 4)):
+        planner = Explorer([PEEL] * 4)
+        values = iter(values)
+        result = run_loop(planner, lambda s: Outcome(tension=next(values)),
+                          lambda s, o: belief(), belief(), config)
+        assert planner.requests == [] and result.tension_rises == 0
+
+
+def test_a_rise_needs_a_reference_and_is_not_taken_from_rotations_or_slack_peels():
+    # A rotation's tension (the regulated 1.5 N) and a slack peel's do not enter the
+    # reference; before three peels nothing is judged, however high.
+    steps = [PEEL, TURN, PEEL, PEEL, TURN, PEEL]
+    outcomes = iter([Outcome(tension=20.0), Outcome(tension=1.5), Outcome(tension=4.0),
+                     Outcome(tension=0.1, slack=True), Outcome(tension=1.5),
+                     Outcome(tension=20.0)])
+    planner = Explorer(steps)
+    result = run_loop(planner, lambda s: next(outcomes), lambda s, o: belief(), belief(),
+                      LoopConfig(tension_rise=1.5, max_steps=6))
+    assert planner.requests == [] and result.tension_rises == 0
+
+
+@pytest.mark.parametrize('value', [0.5, 1.0, -1.0, float('nan'), float('inf'), True])
+def test_tension_rise_must_be_off_or_over_one(value):
+    with pytest.raises(ValueError, match='tension_rise'):
+        LoopConfig(tension_rise=value)
+    with pytest.raises(ValueError, match='tension_rise'):
+        PlannerNodeConfig(tension_rise=value)
+
+
+def test_a_reference_taken_at_shallow_peel_angles_stops_triggering_within_a_few_peels():
+    # Blind probes at shallow psi peel at 2.5 N, then the strap peels at 4 N from
+    # the target psi on: the first three 4 N peels are rises (over 1.5 x the medians
+    # 2.5, 2.55, 2.6), then 4 N holds the median of the last five.
+    tensions = iter([2.5, 2.4, 2.6] + [4.0] * 7)
+    planner = Explorer([PEEL] * 10)
+    run_loop(planner, lambda s: Outcome(tension=next(tensions)), lambda s, o: belief(),
+             belief(), LoopConfig(tension_rise=1.5, max_steps=10))
+    assert planner.requests == [4, 5, 6]

@@ -60,7 +60,8 @@ def outcome_from_result(result, truth=None) -> Outcome:
         return Outcome(failure='slack' if reason == NOT_TAUT else reason, truth=truth,
                        executed=float(result.executed), info=result)
     return Outcome(finished=bool(result.detached), slack=not bool(result.taut) and
-                   not bool(result.detached), truth=truth, info=result)
+                   not bool(result.detached), truth=truth, tension=float(result.tension),
+                   info=result)
 
 
 def truth_from_strap_state(msg) -> np.ndarray:

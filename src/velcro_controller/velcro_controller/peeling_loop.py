@@ -32,11 +32,24 @@ the limit, so psi is steeper than the estimate says (the peel force grows as
 1 / (1 + cos psi)).  The filter predicts the part of the peel that was done,
 and the planner explores, turning toward shallow peel angles, before it peels
 again.
+
+The same holds before the limit (beyond the paper; ``tension_rise``, 0: off):
+a peel that ends at over ``tension_rise`` times the median end tension of the
+last ``TENSION_WINDOW`` peels (at least ``TENSION_MIN_PEELS`` of them) has met
+a steeper psi than the estimate says, e.g. after a corner the filter has not
+seen yet, and the planner explores the same way.  At 1.5 the excess over a
+peel at the target psi = 80 deg means psi > 100 deg, well over the strength's
+variation along a strap.  A risen peel enters the reference too, so that one
+taken at a shallower psi (the blind probes) or a strap that is stronger further
+on cannot keep triggering it; the median still ignores two risen peels of five.
+An executor that measures no tension (``Outcome.tension`` None, the ideal
+evaluation) never triggers it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+import math
 from typing import Any, Callable, List, Optional
 
 import numpy as np
@@ -45,6 +58,8 @@ from velcro_estimator.strap_model import CostWeights, path_cost, PHI, R, THETA, 
 
 INTERPOLATION_SAMPLES = 10
 FORCE_LIMIT = 'force_limit'
+TENSION_WINDOW = 5          # peels whose median end tension is the reference of a rise
+TENSION_MIN_PEELS = 3       # fewest of them before a rise is judged
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,13 +72,15 @@ class Outcome:
     ``finished``: the strap is off; ``slack``: the action left the strap slack
     (the executor has re-tensioned it); ``failure``: a non-empty reason stops
     the episode (the executor could not or must not go on); ``executed``: the
-    fraction of a peel's d done before a ``'force_limit'`` stop.
+    fraction of a peel's d done before a ``'force_limit'`` stop; ``tension``:
+    the strap tension at the primitive's end [N] (None: not measured).
     """
 
     finished: bool = False
     slack: bool = False
     failure: str = ''
     executed: float = 1.0
+    tension: Optional[float] = None
     path: Optional[np.ndarray] = None
     truth: Optional[np.ndarray] = None
     info: Any = None
@@ -84,6 +101,7 @@ class LoopConfig:
     max_steps: int = 600
     max_slack_steps: int = 3
     max_force_limit_stops: int = 2
+    tension_rise: float = 0.0
     max_divergences: int = 0
     forbidden_margin_deg: float = 5.0
     weights: CostWeights = field(default_factory=CostWeights)
@@ -97,6 +115,7 @@ class LoopConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 0:
                 raise ValueError(f'LoopConfig.{name} must be an int >= 0, got {value!r}')
+        check_tension_rise(self.tension_rise)
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,8 +144,16 @@ class LoopResult:
     divergences: int = 0
     slack_events: int = 0
     force_limit_stops: int = 0
+    tension_rises: int = 0
     final: Optional[Belief] = None
     records: List[StepRecord] = field(default_factory=list)
+
+
+def check_tension_rise(value: float) -> None:
+    """Raise ValueError unless ``value`` is 0 (off) or a finite ratio over 1."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value) or not (value == 0.0 or value > 1.0):
+        raise ValueError(f'tension_rise must be 0 (off) or a finite ratio > 1, got {value!r}')
 
 
 def _mean(belief: Optional[Belief]) -> Optional[np.ndarray]:
@@ -153,6 +180,7 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
     truth = np.asarray(start, dtype=float) if full_obs else None
     result = LoopResult()
     slack_run = stop_run = 0
+    peel_tensions: List[float] = []      # end tensions of the measured peels
     while result.steps < config.max_steps:
         if should_stop is not None:
             reason = should_stop()
@@ -184,6 +212,11 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
                 request_exploration()
         elif int(action.s) == 0:
             stop_run = 0
+            if _tension_rose(outcome, peel_tensions, config.tension_rise):
+                result.tension_rises += 1
+                request_exploration = getattr(planner, 'request_exploration', None)
+                if request_exploration is not None:
+                    request_exploration()
         if outcome.failure:
             result.reason = outcome.failure
             break
@@ -225,6 +258,22 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             break
     result.final = belief
     return result
+
+
+def _tension_rose(outcome: Outcome, history: List[float], rise: float) -> bool:
+    """
+    Return True when a peel's end tension rose over ``rise`` times the reference.
+
+    The reference is the median of the last ``TENSION_WINDOW`` entries of
+    ``history``, to which the peel's tension is then appended.
+    """
+    tension = outcome.tension
+    if (not rise or tension is None or outcome.failure or outcome.finished or outcome.slack
+            or not math.isfinite(tension)):
+        return False
+    recent = history[-TENSION_WINDOW:]
+    history.append(float(tension))
+    return len(recent) >= TENSION_MIN_PEELS and tension > rise * float(np.median(recent))
 
 
 def _step_cost(outcome: Outcome, before: Optional[np.ndarray], after: Optional[np.ndarray],

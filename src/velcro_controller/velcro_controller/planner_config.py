@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from velcro_controller.peeling_loop import check_tension_rise
 from velcro_estimator.params import param
 
 
@@ -26,6 +27,9 @@ class PlannerNodeConfig:
     max_force_limit_stops: int = param(2, 'peels stopped at the force limit in a row that an '
                                        'episode recovers from (partial peel, explore)',
                                        low=0, high=100)
+    tension_rise: float = param(1.5, 'explore toward shallow peel angles after a peel that ends '
+                                "over this many times the recent peels' median tension "
+                                '(psi steeper than estimated; 0: off)', low=0.0, high=100.0)
     pretension_alpha: float = param(math.pi / 2, 'direction of the pretension pull, the '
                                     "paper's initial phi0 (plane frame)", deg=True)
     pretension_travel: float = param(0.05, 'longest pretension pull before giving up [m]',
@@ -44,5 +48,6 @@ class PlannerNodeConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f'{name} must be an int >= 1, got {value!r}')
+        check_tension_rise(self.tension_rise)
         if not math.isfinite(self.pretension_alpha):
             raise ValueError('pretension_alpha must be finite')

@@ -198,7 +198,9 @@ class PlannerNode(Node):
         spent = ', '.join(f'{k} {v:.1f}' for k, v in sorted(self.timing.items()))
         self.get_logger().info(
             f'episode ended: success={result.success} reason={result.failure_reason!r} '
-            f'E={result.total_cost:.1f} steps={result.steps}; wall {wall:.1f} s: {spent}, '
+            f'E={result.total_cost:.1f} steps={result.steps} force-limit stops='
+            f'{result.force_limit_stops} tension rises={result.tension_rises}; '
+            f'wall {wall:.1f} s: {spent}, '
             f'planning and the rest {wall - sum(self.timing.values()):.1f}')
         return result
 
@@ -218,6 +220,7 @@ class PlannerNode(Node):
         loop = LoopConfig(max_steps=int(goal.max_steps or settings.max_steps),
                           max_slack_steps=settings.max_slack_steps,
                           max_force_limit_stops=settings.max_force_limit_stops,
+                          tension_rise=settings.tension_rise,
                           forbidden_margin_deg=config.forbidden_margin_deg)
         full_obs = method == 'full_obs'
         state = {'belief': None}
@@ -289,6 +292,7 @@ class PlannerNode(Node):
         result.peeling_steps = out.peel_actions
         result.non_peeling_steps = out.nonpeel_actions
         result.force_limit_stops = out.force_limit_stops
+        result.tension_rises = out.tension_rises
         final = out.final
         if final is not None:
             result.peeled_length = float(np.asarray(final.estimate.mean)[R])

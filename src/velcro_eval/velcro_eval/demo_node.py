@@ -332,6 +332,7 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'peeling_steps': int(episode.peeling_steps),
         'non_peeling_steps': int(episode.non_peeling_steps),
         'force_limit_stops': int(episode.force_limit_stops),
+        'tension_rises': int(episode.tension_rises),
         'rotation_taut_fraction': float(episode.rotation_taut_fraction),
         'method': args.method, 'startup_s': t_start - wall0,
         'sim_integrated_cost': metrics.get('sim_integrated_cost'),

@@ -211,6 +211,7 @@ class GraphSim:
             loop = LoopConfig(max_steps=settings.max_steps,
                               max_slack_steps=settings.max_slack_steps,
                               max_force_limit_stops=settings.max_force_limit_stops,
+                              tension_rise=settings.tension_rise,
                               forbidden_margin_deg=config.forbidden_margin_deg)
             try:
                 out = run_loop(HeuristicPlanner(config, np.random.default_rng(settings.seed)),
@@ -243,6 +244,7 @@ class GraphSim:
             'success': success, 'reason': reason or 'success', 'cost': cost,
             'steps': int(out.steps) if out is not None else 0, 'wall_s': self.now,
             'force_limit_stops': int(out.force_limit_stops) if out is not None else 0,
+            'tension_rises': int(out.tension_rises) if out is not None else 0,
             'hinge_rmse_m': rms(dh), 'theta_rmse_deg': math.degrees(rms(dth)),
             'theta_error_deg': [math.degrees(abs(float(dth[k]))) for k in (0, -1)]
             if len(dth) else None,                         # at the first and last estimate
@@ -285,6 +287,7 @@ def main(argv=None) -> int:
                   f"{row['theta_rmse_deg']:5.1f} deg max T {row['max_tension_n']:5.1f} N "
                   f"rotations taut {row['rotation_taut_fraction'] or 0:.3f} "
                   f"force-limit stops {row['force_limit_stops']} "
+                  f"tension rises {row['tension_rises']} "
                   f"({row['compute_s']:.0f} s)", flush=True)
     for shape in args.shapes.split(','):
         mine = [r for r in rows if r['shape'] == shape]
