@@ -207,16 +207,12 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             result.force_limit_stops += 1
             plan = replace(plan, action=replace(action, d=action.d * outcome.executed))
             outcome = replace(outcome, failure='')
-            request_exploration = getattr(planner, 'request_exploration', None)
-            if request_exploration is not None:
-                request_exploration()
+            _request_exploration(planner)
         elif int(action.s) == 0:
             stop_run = 0
             if _tension_rose(outcome, peel_tensions, config.tension_rise):
                 result.tension_rises += 1
-                request_exploration = getattr(planner, 'request_exploration', None)
-                if request_exploration is not None:
-                    request_exploration()
+                _request_exploration(planner)
         if outcome.failure:
             result.reason = outcome.failure
             break
@@ -258,6 +254,13 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             break
     result.final = belief
     return result
+
+
+def _request_exploration(planner) -> None:
+    """Ask the planner to explore toward shallow peel angles next (Full-Obs has no such step)."""
+    request = getattr(planner, 'request_exploration', None)
+    if request is not None:
+        request()
 
 
 def _tension_rose(outcome: Outcome, history: List[float], rise: float) -> bool:
