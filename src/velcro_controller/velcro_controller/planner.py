@@ -47,7 +47,11 @@ episode); it buys corner robustness under noise, which a sparser one loses
 its std, and an exploration after a reorientation leaving z > 0.8 took the flat
 ratio from 1.50 to 1.37 but doubled the corner failures at 3 deg noise, 18 -> 36
 of 400 on seed 79).  The gate cannot tell a flat strap from a corner: the
-smoother's curvature std is its prior's, 5-13 /m on both.  Cheaper
+smoother's curvature std is its prior's, 5-13 /m on both.  A peel's end tension
+tells them apart (a run-away peel's rises as 1 / (1 + cos psi)): with the
+evaluation's tension channel and the loop's ``tension_rise``, a 10 cm spacing
+without health-index explorations keeps every corner at 1 and 3 deg noise and
+costs 1.34 x Full-Obs on flat (docs/results.md, seed 0).  Cheaper
 explorations lose arcs when rotations turn about the estimated hinge (also
 measured, not kept; docs/graph_vs_core.md): +20 deg out and back, or 20 deg to
 the other side of the target with no turn back.

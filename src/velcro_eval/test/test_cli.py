@@ -37,6 +37,15 @@ def test_eval_json_keys(tmp_path, capsys):
     assert 'full_obs' in table and 'pf_heuristic' in table and 'eta' in table
 
 
+def test_eval_tension_channel_flag(tmp_path):
+    out = tmp_path / 'out.json'
+    assert evaluate.main(['--shapes', 'corner', '--episodes', '1', '--workers', '1', '--quiet',
+                          '--methods', 'pf_heuristic', '--tension', '--json', str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc['config']['tension'] is True
+    assert doc['results']['pf_heuristic']['corner']['mean_tension_rises'] >= 0.0
+
+
 def test_eval_scenario_file_and_plot(tmp_path):
     path = tmp_path / 'one.yaml'
     path.write_text(SCENARIO)
@@ -121,3 +130,4 @@ def test_report_writes_markdown(tmp_path):
     assert 'Table I' in text and 'Table II' in text and 'short_flat' in text
     assert '67.4' in text and '103.7' in text and '98.5' in text
     assert 'do not edit by hand' in text
+    assert "The tension channel (beyond the paper's protocol)" in text

@@ -62,9 +62,13 @@ def test_deterministic_for_a_seed():
 def test_seed_streams_are_independent_and_stable():
     s1 = episode_seeds(0, 'flat', 3)
     s2 = episode_seeds(0, 'flat', 3)
-    assert set(s1) == {'scenario', 'sim', 'filter', 'planner'}
+    assert set(s1) == {'scenario', 'sim', 'filter', 'planner', 'strap'}
     draws = {k: np.random.default_rng(v).random() for k, v in s1.items()}
-    assert len(set(draws.values())) == 4
+    assert len(set(draws.values())) == 5
+    # The tension channel's stream came last: the paper protocol's four are unchanged.
+    first = np.random.SeedSequence(entropy=0, spawn_key=(ep.shape_code('flat'), 3)).spawn(4)
+    for key, seq in zip(('scenario', 'sim', 'filter', 'planner'), first):
+        assert draws[key] == np.random.default_rng(seq).random()
     assert draws == {k: np.random.default_rng(v).random() for k, v in s2.items()}
     other = np.random.default_rng(episode_seeds(0, 'arc', 3)['scenario']).random()
     assert other != draws['scenario']
@@ -163,3 +167,63 @@ def test_rotations_about_the_estimate_give_the_path_fit_path_samples_tips(monkey
     run_episode(make_scenario('flat', 0, 0), 'pf_heuristic', make_rngs(0, 'flat', 0), cfg)
     # The tips strictly between the rotation's start and end.
     assert seen and set(seen) == {samples - 1}
+
+
+def _shipped(**changes) -> EpisodeConfig:
+    from velcro_eval.evaluate import estimator_params_from, planner_config_from
+    return EpisodeConfig(planner=planner_config_from(None),
+                         filter_overrides=estimator_params_from(None), **changes)
+
+
+def test_the_tension_channel_reports_each_peel_s_peel_force(monkeypatch):
+    outcomes = []
+    loop = ep.run_loop
+
+    def spy(planner, execute, *args):
+        def recorded(plan):
+            out = execute(plan)
+            outcomes.append((plan.action.s, out))
+            return out
+        return loop(planner, recorded, *args)
+
+    monkeypatch.setattr(ep, 'run_loop', spy)
+    scenario = make_scenario('corner', 0, 1)
+    run_episode(scenario, 'pf_heuristic', make_rngs(0, 'corner', 1),
+                _shipped(tension=True, tension_noise=0.0))
+    peels = [(o.tension, o.truth) for s, o in outcomes if s == 0 and not o.finished]
+    assert len(peels) > 30
+    for tension, truth in peels:
+        # Kendall's law at the end state, times the strap's strength k (1 + v(s)):
+        # k in 1 +- 0.2 and v within +- 0.1 (ElasticStrapConfig's defaults).
+        kendall = 4.0 / (1.0 + math.cos(wrap_angle(truth[3] - truth[2])))
+        assert 0.72 - 1e-9 <= tension / kendall <= 1.32 + 1e-9
+    assert all(o.tension is None for s, o in outcomes if s == 1)
+    outcomes.clear()
+    run_episode(scenario, 'pf_heuristic', make_rngs(0, 'corner', 1), _shipped())
+    assert outcomes and all(o.tension is None for _, o in outcomes)
+
+
+def test_a_tension_rise_saves_a_run_away_corner_and_leaves_flat_straps_alone():
+    # Seed 31337, corner 54, 3 deg noise: the bend starts 1 cm after an exploration and,
+    # with the force direction only, the peel runs away before the next one (traced).
+    cfg = _shipped(noise_deg=3.0)
+    scenario = make_scenario('corner', 31337, 54)
+    blind = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 54), cfg)
+    assert not blind.success and blind.reason == 'forbidden_zone' and blind.tension_rises == 0
+    felt = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 54),
+                       replace(cfg, tension=True))
+    assert felt.success and felt.tension_rises >= 1
+    # On a flat strap psi stays at its target, so the tension never rises 1.5 x.
+    for index in range(2):
+        flat = make_scenario('flat', 0, index)
+        a = run_episode(flat, 'pf_heuristic', make_rngs(0, 'flat', index), cfg)
+        b = run_episode(flat, 'pf_heuristic', make_rngs(0, 'flat', index),
+                        replace(cfg, tension=True))
+        assert b.tension_rises == 0 and (a.cost, a.steps) == (b.cost, b.steps)
+
+
+def test_tension_settings_are_validated():
+    with pytest.raises(ValueError, match='tension_rise'):
+        EpisodeConfig(tension_rise=0.5)
+    with pytest.raises(ValueError, match='tension_noise'):
+        EpisodeConfig(tension_noise=float('nan'))

@@ -20,10 +20,18 @@ controller would -- for ``max_slack_steps`` actions in a row: the tautness
 assumption of Sec. III-A broke) and ``'filter_diverged'`` (the filter reported
 divergence ``max_divergences`` times; off by default).
 
-Determinism: :func:`episode_seeds` derives four independent streams (scenario
-configuration, simulator noise, filter, planner) from ``(seed, shape,
-index)`` with :class:`numpy.random.SeedSequence`, so both methods see the same
-configuration and the same sensor noise stream for a given episode.
+The tension channel (``EpisodeConfig.tension``, beyond the paper's protocol,
+which measures the force's direction only): a peel reports its end tension,
+the strap's peel force at the end state (:class:`velcro_sim.peel_law.PeelLaw`
+with the ROS simulator's strap strengths, times ``1 + tension_noise * N(0, 1)``),
+and the loop's tension-rise rule (:func:`velcro_controller.peeling_loop.run_loop`,
+the planner node's ``tension_rise``) explores after a peel whose tension rose.
+
+Determinism: :func:`episode_seeds` derives independent streams (scenario
+configuration, simulator noise, filter, planner, and the tension channel's
+strap) from ``(seed, shape, index)`` with :class:`numpy.random.SeedSequence`,
+so both methods see the same configuration and the same sensor noise stream
+for a given episode.
 """
 
 from __future__ import annotations
@@ -34,8 +42,10 @@ from typing import Any, Dict, List, Optional
 import zlib
 
 import numpy as np
-from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop, StepRecord
+from velcro_controller.peeling_loop import (
+    Belief, check_tension_rise, LoopConfig, Outcome, run_loop, StepRecord)
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
+from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator.estimator_core import EstimatorNodeConfig
 from velcro_estimator.filter_step import filter_step, initialize, StepObservation
 from velcro_estimator.hinge_track import executed_rotation, rotate_planar, signed_angle
@@ -53,7 +63,7 @@ PATH_SIGMA = EstimatorNodeConfig().path_sigma
 #: filter still models a rotation about the true hinge).
 EXECUTIONS = ('ideal', 'estimated_hinge')
 FAILURE_REASONS = ('forbidden_zone', 'max_steps', 'slack', 'filter_diverged')
-STREAMS = ('scenario', 'sim', 'filter', 'planner')
+STREAMS = ('scenario', 'sim', 'filter', 'planner', 'strap')
 
 
 @dataclass(frozen=True)
@@ -87,6 +97,9 @@ class EpisodeConfig:
             node keeps them at 200 Hz: a median 164 per exploration in
             ``loop_sim``'s default flat episode; the sim's 10 sub-steps leave 9,
             too few to estimate the fit's own scatter).
+        tension: the tension channel (module docstring; beyond the paper's protocol).
+        tension_rise: the rise that makes the loop explore (the planner node's).
+        tension_noise: relative std of a measured end tension.
     """
 
     noise_deg: float = 1.0
@@ -106,6 +119,9 @@ class EpisodeConfig:
     path_fit: bool = True
     path_noise: float = 1e-4
     path_samples: int = 100
+    tension: bool = False
+    tension_rise: float = PlannerNodeConfig().tension_rise
+    tension_noise: float = 0.05
 
     def __post_init__(self) -> None:
         if self.execution not in EXECUTIONS:
@@ -127,6 +143,10 @@ class EpisodeConfig:
                 raise ValueError(f'EpisodeConfig.{name} must be an int >= 1, got {value!r}')
         if int(self.max_divergences) != self.max_divergences or self.max_divergences < 0:
             raise ValueError('EpisodeConfig.max_divergences must be an int >= 0')
+        check_tension_rise(self.tension_rise)
+        if not math.isfinite(self.tension_noise) or not 0.0 <= self.tension_noise <= 1.0:
+            raise ValueError(f'EpisodeConfig.tension_noise must be in [0, 1], '
+                             f'got {self.tension_noise!r}')
 
 
 @dataclass
@@ -152,6 +172,7 @@ class EpisodeResult:
     max_angle_deg: float = float('nan')
     divergences: int = 0
     slack_events: int = 0
+    tension_rises: int = 0
     peeled: float = 0.0
     initial_angle_deg: float = float('nan')
     failure_stage: str = ''
@@ -172,7 +193,7 @@ def shape_code(shape: str) -> int:
 
 
 def episode_seeds(seed: int, shape: str, index: int) -> Dict[str, np.random.SeedSequence]:
-    """Return the four independent seed streams of episode ``index`` of ``shape``."""
+    """Return the independent seed streams (:data:`STREAMS`) of episode ``index`` of ``shape``."""
     root = np.random.SeedSequence(entropy=int(seed), spawn_key=(shape_code(shape), int(index)))
     return dict(zip(STREAMS, root.spawn(len(STREAMS))))
 
@@ -252,7 +273,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     The loop is :func:`velcro_controller.peeling_loop.run_loop` (the same as
     the planner node's) with the simulator as executor and a local filter
     step as estimator.  ``rngs`` holds the generators ``'sim'``, ``'filter'``
-    and ``'planner'`` (:func:`make_rngs`).  Returns an :class:`EpisodeResult`.
+    and ``'planner'`` (:func:`make_rngs`), and ``'strap'`` with the tension
+    channel.  Returns an :class:`EpisodeResult`.
     """
     if method not in METHODS:
         raise ValueError(f'unknown method {method!r}; expected one of {METHODS}')
@@ -280,6 +302,11 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     belief = {'last': begin if use_pf else None, 'path': np.zeros((0, 2))}
     about_estimate = use_pf and config.execution != 'ideal'
     path_rng = np.random.default_rng(rngs['sim'].integers(2 ** 32)) if about_estimate else None
+    law = None
+    if config.tension:
+        from velcro_sim.elastic_strap import ElasticStrapConfig
+        from velcro_sim.peel_law import PeelLaw
+        law = PeelLaw.from_config(ElasticStrapConfig(), rngs['strap'])
 
     def execute(plan) -> Outcome:
         action = plan.action
@@ -301,8 +328,14 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
             # The separate tautness controller (Sec. I) pulls the tip straight out
             # until taut again; nothing peels, so it adds no cost (eq. 9).
             sim.retension()
-        return Outcome(finished=finished, slack=slack, path=np.asarray(motion.path),
-                       truth=np.asarray(sim.true_state(), dtype=float))
+        truth = np.asarray(sim.true_state(), dtype=float)
+        tension = None
+        if law is not None and action.s == 0 and not (finished or slack):
+            noise = 1.0 + config.tension_noise * float(rngs['strap'].standard_normal())
+            tension = max(noise, 0.0) * law.peel_force(
+                float(wrap_angle(truth[PHI] - truth[THETA])), float(truth[R]))
+        return Outcome(finished=finished, slack=slack, tension=tension,
+                       path=np.asarray(motion.path), truth=truth)
 
     def estimate(plan, outcome: Outcome) -> Belief:
         obs = sim.observe()
@@ -347,6 +380,7 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     sum_cost = [0.0]
     loop = LoopConfig(max_steps=config.max_steps, max_slack_steps=config.max_slack_steps,
                       max_divergences=config.max_divergences,
+                      tension_rise=config.tension_rise if config.tension else 0.0,
                       forbidden_margin_deg=config.planner.forbidden_margin_deg,
                       weights=config.weights)
     out = run_loop(planner, execute, estimate if use_pf else None, begin, loop, on_step)
@@ -358,6 +392,7 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
         guard_interventions=0 if guard is None else guard.shortened + guard.explorations
         + guard.gave_up,
         divergences=out.divergences, slack_events=out.slack_events,
+        tension_rises=out.tension_rises,
         peeled=float(np.asarray(sim.true_state())[R]),
         initial_angle_deg=math.degrees(wrap_angle(start[PHI] - start[THETA])))
     if not out.success:

@@ -222,6 +222,7 @@ def aggregate(summaries: Sequence[Dict[str, Any]], shapes: Sequence[str],
                 'mean_peel_actions': _mean(r['peel_actions'] for r in rows),
                 'mean_nonpeel_actions': _mean(r['nonpeel_actions'] for r in rows),
                 'mean_explorations': _mean(r['explorations'] for r in rows),
+                'mean_tension_rises': _mean(r.get('tension_rises', 0) for r in rows),
                 'guard_interventions': int(sum(r['guard_interventions'] for r in rows)),
                 'rmse_hinge_cm': _mean(r['rmse_hinge_cm'] for r in rows),
                 'rmse_theta_deg': _mean(r['rmse_theta_deg'] for r in rows),
@@ -359,6 +360,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='rotations about the true hinge (ideal, the paper), or about the '
                         'estimated hinge with the strap kept taut, as the force loop does '
                         '(estimated_hinge)')
+    p.add_argument('--tension', action='store_true',
+                   help="beyond the paper's protocol: peels report their end tension (Kendall's "
+                        'law), and a peel whose tension rose explores (tension_rise)')
     p.add_argument('--methods', default=','.join(METHODS),
                    help='comma-separated methods (default full_obs,pf_heuristic)')
     p.add_argument('--planner-config', metavar='FILE',
@@ -476,7 +480,8 @@ def resolve(args: argparse.Namespace) -> Dict[str, Any]:
     config = EpisodeConfig(noise_deg=args.noise_deg, num_particles=args.particles,
                            planner=planner, weights=CostWeights(args.c1, args.c2),
                            max_steps=args.max_steps, filter_overrides=filter_params,
-                           oracle=args.oracle, execution=args.execution)
+                           oracle=args.oracle, execution=args.execution,
+                           tension=bool(getattr(args, 'tension', False)))
     return {'shapes': shapes, 'methods': methods, 'scenarios': file_scenarios,
             'config': config, 'plot_episodes': plot_eps}
 
@@ -494,6 +499,7 @@ def config_dict(args: argparse.Namespace, resolved: Dict[str, Any], workers: int
         'filter_overrides': dict(cfg.filter_overrides),
         'oracle': cfg.oracle,
         'execution': cfg.execution,
+        'tension': cfg.tension,
         'diagnostic_only': cfg.oracle != 'none',
     }
 

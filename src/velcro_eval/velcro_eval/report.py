@@ -13,7 +13,12 @@ One command runs
 4. the noise sweep (3 and 5 deg; improved and paper-exact);
 5. the beyond-paper scenarios of ``config/scenarios/beyond_paper.yaml`` (each
    repeated with different noise seeds), improved and paper-exact;
-6. Fig. 5-like plots of one arc and one corner episode;
+6. the tension channel, beyond the paper's protocol (``--tension``: peels
+   report their end tension, and a peel whose tension rose explores): the
+   shipped configuration and the sparser schedule it allows
+   (:data:`TENSION_SCHEDULE`), at 1, 3 and 5 deg noise, and the beyond-paper
+   scenarios;
+7. Fig. 5-like plots of one arc and one corner episode;
 
 and writes ``docs/results.md`` with the results next to the paper's Table I
 (E) and Table II (eta).  Every number in the document comes from these runs.
@@ -61,6 +66,10 @@ ABLATION = (
     ('no convex margin (phi - theta = 90 deg)', {'convex_margin_deg': 0.0}, {}),
 )
 ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
+#: With the tension channel, a run-away peel shows in the tension, so the schedule may be
+#: sparser: no health-index explorations and one every 10 cm (chosen on seed 31337).
+TENSION_SCHEDULE = ('sparser schedule (explore_spacing 10 cm, no health-index explorations)',
+                    {'explore_spacing': 0.10, 'explore_on_health': False})
 
 #: The paper's Table I (E) and Table II (eta, %), flat / arc / corner.
 PAPER_E = {'full_obs': {'flat': 50.0, 'arc': 51.3, 'corner': 50.6},
@@ -255,6 +264,23 @@ def table_oracle(blocks: Dict[str, dict]) -> List[str]:
     return lines
 
 
+def table_tension(blocks: Dict[str, dict]) -> List[str]:
+    """Return the tension-channel table: eta, E ratio, theta RMSE and rises per block."""
+    lines = ['| configuration | noise (deg) | shape | eta % | E mean | ratio | theta RMSE deg | '
+             'explorations | tension rises | failures |',
+             '|---|---|---|---|---|---|---|---|---|---|']
+    for label, block in blocks.items():
+        name = label.split('|')[0]
+        for shape in block['shapes']:
+            e = block['results']['pf_heuristic'][shape]
+            lines.append(
+                f'| {name} | {block["noise_deg"]:g} | {shape} | {100 * e["success_rate"]:.1f} | '
+                f'{_f(e["mean_cost"])} | {_f(e.get("ratio_to_full_obs"), ".2f")} | '
+                f'{_f(e["rmse_theta_deg"], ".1f")} | {_f(e["mean_explorations"], ".1f")} | '
+                f'{_f(e.get("mean_tension_rises"), ".2f")} | {_failures(e)} |')
+    return lines
+
+
 def verdict(block: dict) -> List[str]:
     """Return the target check lines of the paper-protocol block."""
     out = []
@@ -354,6 +380,19 @@ def build_markdown(doc: dict) -> str:
         lines += ['', f'## Beyond-paper scenarios (`{doc["beyond_file"]}`, '
                   f'{doc["beyond"]["improved"]["episodes"]} noise seeds each, 1 deg noise)', '']
         lines += table_beyond(doc['beyond']['improved'], doc['beyond']['paper'])
+    if doc.get('tension'):
+        lines += ['', "## The tension channel (beyond the paper's protocol)", '',
+                  "The paper's protocol measures the force's direction only. A force/torque "
+                  'sensor also measures its magnitude, and the ROS graph uses it: a peel whose '
+                  'end tension rose over `tension_rise` (1.5) times the median of the last five '
+                  'explores toward shallow peel angles (`velcro_controller.peeling_loop`). Here '
+                  "the evaluation gives each peel its end tension, the strap's peel force at the "
+                  "end state by Kendall's law with the ROS simulator's strap strengths "
+                  '(`velcro_sim.peel_law`: k in 1 +- 0.2 per strap, +- 10 % along it, G w = 4 N) '
+                  'and 5 % measurement noise. Ratios are to the Full-Obs E of the same '
+                  'configurations and noise (the main run, the noise sweep and the beyond-paper '
+                  'table above).', '']
+        lines += table_tension(doc['tension'])
     if doc.get('plots'):
         lines += ['', '## Fig. 5-like episodes (improved)', '']
         for path in doc['plots']:
@@ -412,6 +451,36 @@ def source_digest() -> Dict[str, str]:
     return out
 
 
+def run_tension(doc: dict, args: argparse.Namespace, base: EpisodeConfig, planner,
+                workers: int) -> None:
+    """Run the tension-channel blocks into ``doc['tension']`` (see the module docstring)."""
+    sparse_label, sparse = TENSION_SCHEDULE
+    configs = (('shipped configuration', replace(base, tension=True)),
+               (sparse_label, replace(base, tension=True,
+                                      planner=planner_from_params(planner, sparse))))
+    for noise in (1.0,) + (() if args.no_sweep else SWEEP_NOISE):
+        # The Full-Obs reference of the same noise: the main run's, or the sweep's.
+        reference = doc['paper']['improved'] if noise == 1.0 else doc['sweep'][str(noise)][
+            'improved']
+        for label, cfg in configs:
+            block = run_block(PAPER_SHAPES, reference['episodes'], args.seed,
+                              replace(cfg, noise_deg=noise), workers,
+                              label=f'tension {noise:g} deg {label[:20]}',
+                              methods=('pf_heuristic',))
+            block['results']['full_obs'] = reference['results']['full_obs']
+            _ratios(block)
+            doc['tension'][f'{label}|{noise:g}'] = block
+    if os.path.isfile(args.beyond_file):
+        scenarios = load_scenario_file(args.beyond_file)
+        block = run_block(list(scenarios), args.beyond_episodes, args.seed, configs[0][1],
+                          workers, scenarios, label='tension beyond',
+                          methods=('pf_heuristic',))
+        if doc['beyond'].get('improved'):
+            block['results']['full_obs'] = doc['beyond']['improved']['results']['full_obs']
+            _ratios(block)
+        doc['tension']['shipped configuration, beyond-paper scenarios|1'] = block
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``python -m velcro_eval.report``."""
     p = argparse.ArgumentParser(prog='velcro report', description=__doc__.split('\n')[0])
@@ -429,6 +498,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                    help='configurations per shape of each ablation row (0: none; default 60)')
     p.add_argument('--oracle-episodes', type=int, default=100,
                    help='corners per oracle rung (0: none; default 100)')
+    p.add_argument('--no-tension', action='store_true',
+                   help='skip the tension-channel runs (beyond the paper protocol)')
     p.add_argument('--plots', action='store_true',
                    help='write Fig. 5-like PNGs of arc and corner episode 0 next to --out')
     p.add_argument('--beyond-file', default=BEYOND_FILE)
@@ -451,7 +522,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     today = EpisodeConfig(planner=t_planner, filter_overrides=t_filter)
     start = time.monotonic()
     doc: Dict[str, Any] = {'paper': {}, 'sweep': {}, 'beyond': {}, 'ablation': {},
-                           'oracle': {}}
+                           'oracle': {}, 'tension': {}}
     doc['paper']['improved'] = run_block(PAPER_SHAPES, args.episodes, args.seed, base,
                                          workers, label='1 deg improved')
     doc['paper']['paper'] = run_block(PAPER_SHAPES, args.episodes, args.seed, paper, workers,
@@ -500,6 +571,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                             cfg0, workers, scenarios,
                                             label=f'beyond {name}')
         doc['beyond_file'] = args.beyond_file
+    if not args.no_tension:
+        run_tension(doc, args, base, planner, workers)
     if args.plots:
         from velcro_eval.plots import plot_episodes
         out_dir = os.path.join(os.path.dirname(os.path.abspath(args.out)), 'figures')

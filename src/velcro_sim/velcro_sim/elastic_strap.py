@@ -9,12 +9,8 @@ peeled), so the hinge advances by a force balance instead of geometry:
 
 - tension T = EA * max(0, |E - C(s_h)| - s_h) / s_h; the strap is slack
   (T = 0) when the tip is closer to the hinge than r = s_h;
-- peel force (Kendall's thin-film law in this plane's convention, psi =
-  phi - theta the angle between the peeled part and the attached direction)
-  F(psi, s) = k * (1 + v(s)) * G*w / (1 + cos psi): G*w at 90 deg, rising
-  without bound as psi -> 180 deg; k is a per-strap strength factor drawn
-  uniformly in 1 +- ``strength_spread``, v(s) a smooth spatial variation of
-  amplitude ``variation_amplitude`` (two sines with random phases);
+- peel force F(psi, s): Kendall's law with the strap's random strength
+  (:class:`velcro_sim.peel_law.PeelLaw`);
 - when T(s_h) >= F the strap peels: the new hinge is the first s > s_h with
   T(s) = F(psi(s), s), i.e. the root of h(s) = |E - C(s)| - s - F s / EA
   (``brentq`` through ``strap_sim.first_root``). As EA -> inf this is
@@ -38,13 +34,9 @@ import numpy as np
 from velcro_controller.planner import forbidden_zone
 from velcro_estimator.params import check_ranges, param
 from velcro_estimator.strap_model import CostWeights, NON_PEELING, path_cost, PEELING
+from velcro_sim.peel_law import PeelLaw
 from velcro_sim.scenarios import Scenario
 from velcro_sim.strap_sim import _finite, first_root, SurfaceStrap
-
-# 1 + cos(psi) is floored here so F stays finite at psi = 180 deg (F <= G*w * 1e6).
-_MIN_PEEL_DENOMINATOR = 1e-6
-# Wavelength ratio of the second sine of the spatial variation (irrational: no common period).
-_SECOND_WAVELENGTH = 1.0 / 1.618033988749895
 
 
 @dataclass(frozen=True)
@@ -107,9 +99,7 @@ class ElasticStrap(SurfaceStrap):
         if config.initial_slack >= self._s:
             raise ValueError(f'initial_slack {config.initial_slack!r} m must be shorter than '
                              f'the initial peeled length {self._s!r} m')
-        spread = config.strength_spread
-        self._strength = float(rng.uniform(1.0 - spread, 1.0 + spread))
-        self._phases = rng.uniform(0.0, 2.0 * math.pi, 2)
+        self._law = PeelLaw.from_config(config, rng)
         self._place_tip(self._s - config.initial_slack)
         self._forbidden = False
         self._cost = 0.0
@@ -120,7 +110,7 @@ class ElasticStrap(SurfaceStrap):
     @property
     def strength(self) -> float:
         """Return this strap's random strength factor k."""
-        return self._strength
+        return self._law.strength
 
     @property
     def forbidden(self) -> bool:
@@ -151,16 +141,11 @@ class ElasticStrap(SurfaceStrap):
 
     def strength_at(self, s: float) -> float:
         """Return k * (1 + v(s)): the strength factor of the strap at arc length s."""
-        cfg = self._config
-        u = 2.0 * math.pi * s / cfg.variation_wavelength
-        wave = 0.5 * (math.sin(u + self._phases[0])
-                      + math.sin(u / _SECOND_WAVELENGTH + self._phases[1]))
-        return self._strength * (1.0 + cfg.variation_amplitude * wave)
+        return self._law.strength_at(s)
 
     def peel_force(self, psi: float, s: float) -> float:
-        """Return F(psi, s) = k (1 + v(s)) G*w / (1 + cos psi) [N], Kendall's law."""
-        denominator = max(1.0 + math.cos(psi), _MIN_PEEL_DENOMINATOR)
-        return self.strength_at(s) * self._config.peel_force / denominator
+        """Return F(psi, s) [N] (:class:`velcro_sim.peel_law.PeelLaw`)."""
+        return self._law.peel_force(psi, s)
 
     def current_peel_force(self) -> float:
         """Return the peel force at the current hinge and tip direction [N]."""
