@@ -227,3 +227,23 @@ def test_tension_settings_are_validated():
         EpisodeConfig(tension_rise=0.5)
     with pytest.raises(ValueError, match='tension_noise'):
         EpisodeConfig(tension_noise=float('nan'))
+
+
+def test_the_filter_gets_each_peel_s_tension(monkeypatch):
+    # The estimator node passes a peel's tension to F1's peel-force bound; so does the channel.
+    from velcro_estimator.particle_filter import ParticleFilter
+    seen = []
+    bound = ParticleFilter.update_peel_force
+
+    def spy(self, tension):
+        seen.append(tension)
+        return bound(self, tension)
+
+    monkeypatch.setattr(ParticleFilter, 'update_peel_force', spy)
+    scenario = make_scenario('flat', 0, 0)
+    res = run_episode(scenario, 'pf_heuristic', make_rngs(0, 'flat', 0), _shipped(tension=True))
+    assert len(seen) == res.peel_actions - 1     # the detaching peel reports no tension
+    assert all(2.0 < t < 8.0 for t in seen[5:])  # G w / (1 + cos 80 deg) = 3.4 N, +- 30 %
+    seen.clear()
+    run_episode(scenario, 'pf_heuristic', make_rngs(0, 'flat', 0), _shipped())
+    assert not seen

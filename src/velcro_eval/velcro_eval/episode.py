@@ -24,8 +24,10 @@ The tension channel (``EpisodeConfig.tension``, beyond the paper's protocol,
 which measures the force's direction only): a peel reports its end tension,
 the strap's peel force at the end state (:class:`velcro_sim.peel_law.PeelLaw`
 with the ROS simulator's strap strengths, times ``1 + tension_noise * N(0, 1)``),
-and the loop's tension-rise rule (:func:`velcro_controller.peeling_loop.run_loop`,
-the planner node's ``tension_rise``) explores after a peel whose tension rose.
+the loop's tension-rise rule (:func:`velcro_controller.peeling_loop.run_loop`,
+the planner node's ``tension_rise``) explores after a peel whose tension rose,
+and F1's peel-force bound gets the tension as the estimator node's does
+(``FilterConfig.peel_force_bound``, off by default).
 
 Determinism: :func:`episode_seeds` derives independent streams (scenario
 configuration, simulator noise, filter, planner, and the tension channel's
@@ -348,7 +350,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
                 belief['path'], pf.last_tip, tip, plan.action.dphi, PATH_SIGMA)
         filter_step(pf, plan.action, plan.updates, plan.run_theta_estimator,
                     StepObservation(tip, float(obs.beta), taut, executed,
-                                    executed_dphi_std=executed_std))
+                                    executed_dphi_std=executed_std,
+                                    peel_tension=outcome.tension))
         _apply_oracle(pf, config.oracle, plan, outcome.truth)
         belief['last'] = Belief(pf.estimate(), pf.particles)
         return belief['last']
