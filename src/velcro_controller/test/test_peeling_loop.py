@@ -167,3 +167,13 @@ def test_a_reference_taken_at_shallow_peel_angles_stops_triggering_within_a_few_
     run_loop(planner, lambda s: Outcome(tension=next(tensions)), lambda s, o: belief(),
              belief(), LoopConfig(tension_rise=1.5, max_steps=10))
     assert planner.requests == [4, 5, 6]
+
+
+def test_the_node_settings_give_the_loop_config():
+    settings = PlannerNodeConfig(max_steps=300, max_slack_steps=4, max_force_limit_stops=1,
+                                 tension_rise=2.0)
+    loop = settings.loop_config(7.0)
+    assert (loop.max_steps, loop.max_slack_steps, loop.max_force_limit_stops,
+            loop.tension_rise, loop.forbidden_margin_deg) == (300, 4, 1, 2.0, 7.0)
+    assert settings.loop_config(7.0, max_steps=20).max_steps == 20   # a goal's own limit
+    assert settings.loop_config(7.0, max_steps=0).max_steps == 300   # 0: the node's

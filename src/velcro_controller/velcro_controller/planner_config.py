@@ -5,8 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import Optional
 
-from velcro_controller.peeling_loop import check_tension_rise
+from velcro_controller.peeling_loop import check_tension_rise, LoopConfig
 from velcro_estimator.params import param
 
 
@@ -51,3 +52,12 @@ class PlannerNodeConfig:
         check_tension_rise(self.tension_rise)
         if not math.isfinite(self.pretension_alpha):
             raise ValueError('pretension_alpha must be finite')
+
+    def loop_config(self, forbidden_margin_deg: float,
+                    max_steps: Optional[int] = None) -> LoopConfig:
+        """Return the episode loop's settings (``max_steps``: a goal's own limit)."""
+        return LoopConfig(max_steps=int(max_steps or self.max_steps),
+                          max_slack_steps=self.max_slack_steps,
+                          max_force_limit_stops=self.max_force_limit_stops,
+                          tension_rise=self.tension_rise,
+                          forbidden_margin_deg=forbidden_margin_deg)

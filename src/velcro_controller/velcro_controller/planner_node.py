@@ -27,7 +27,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from velcro_controller import conversions
-from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
+from velcro_controller.peeling_loop import Belief, Outcome, run_loop
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
 from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator.conversions import estimate_from_msg, particles_from_cloud
@@ -217,11 +217,7 @@ class PlannerNode(Node):
         if goal.lookahead_guard:
             config = replace(config,
                              guard_enabled=goal.lookahead_guard == PeelEpisode.Goal.GUARD_ON)
-        loop = LoopConfig(max_steps=int(goal.max_steps or settings.max_steps),
-                          max_slack_steps=settings.max_slack_steps,
-                          max_force_limit_stops=settings.max_force_limit_stops,
-                          tension_rise=settings.tension_rise,
-                          forbidden_margin_deg=config.forbidden_margin_deg)
+        loop = settings.loop_config(config.forbidden_margin_deg, goal.max_steps)
         full_obs = method == 'full_obs'
         state = {'belief': None}
         self.get_logger().info(f'episode: {method}, look-ahead guard '

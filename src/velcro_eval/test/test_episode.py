@@ -243,7 +243,9 @@ def test_the_filter_gets_each_peel_s_tension(monkeypatch):
     scenario = make_scenario('flat', 0, 0)
     res = run_episode(scenario, 'pf_heuristic', make_rngs(0, 'flat', 0), _shipped(tension=True))
     assert len(seen) == res.peel_actions - 1     # the detaching peel reports no tension
-    assert all(2.0 < t < 8.0 for t in seen[5:])  # G w / (1 + cos 80 deg) = 3.4 N, +- 30 %
+    # After the blind probes (at the start's psi): G w / (1 + cos psi) near psi = 80 deg
+    # (3.4 N) times the strength (0.72-1.32), with room for psi off its target.
+    assert all(2.0 < t < 8.0 for t in seen[5:])
     seen.clear()
     run_episode(scenario, 'pf_heuristic', make_rngs(0, 'flat', 0), _shipped())
     assert not seen

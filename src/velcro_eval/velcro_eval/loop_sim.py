@@ -35,7 +35,7 @@ from velcro_controller import conversions
 from velcro_controller.force_loop import (
     ForceLoop, ForceLoopConfig, Goal, JointSample, NON_PEELING, PEELING, PRETENSION,
     WrenchSample)
-from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
+from velcro_controller.peeling_loop import Belief, Outcome, run_loop
 from velcro_controller.planner import HeuristicPlanner, PlannerConfig
 from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator import params
@@ -208,11 +208,7 @@ class GraphSim:
                 return belief['last']
 
             config = self.planner_config
-            loop = LoopConfig(max_steps=settings.max_steps,
-                              max_slack_steps=settings.max_slack_steps,
-                              max_force_limit_stops=settings.max_force_limit_stops,
-                              tension_rise=settings.tension_rise,
-                              forbidden_margin_deg=config.forbidden_margin_deg)
+            loop = settings.loop_config(config.forbidden_margin_deg)
             try:
                 out = run_loop(HeuristicPlanner(config, np.random.default_rng(settings.seed)),
                                execute, estimate, belief['last'], loop)
