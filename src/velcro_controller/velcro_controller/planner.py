@@ -46,7 +46,8 @@ episode); it buys corner robustness under noise, which a sparser one loses
 (measured, not kept: a 10 cm spacing, the curvature shortening gated by twice
 its std, and an exploration after a reorientation leaving z > 0.8 took the flat
 ratio from 1.50 to 1.37 but doubled the corner failures at 3 deg noise, 18 -> 36
-of 400 on seed 79).  The gate cannot tell a flat strap from a corner: the
+of 400 on seed 79; docs/results.md, "Exploration schedules", sets four
+schedules side by side).  The gate cannot tell a flat strap from a corner: the
 smoother's curvature std is its prior's, 5-13 /m on both.  A peel's end tension
 tells them apart (a run-away peel's rises as 1 / (1 + cos psi)): with the
 evaluation's tension channel and the loop's ``tension_rise``, a 10 cm spacing

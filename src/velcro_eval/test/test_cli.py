@@ -124,6 +124,7 @@ def test_report_writes_markdown(tmp_path):
     out = tmp_path / 'results.md'
     rc = report.main(['--episodes', '1', '--beyond-episodes', '1', '--no-sweep',
                       '--ablation-episodes', '1', '--oracle-episodes', '1',
+                      '--schedule-episodes', '1',
                       '--workers', '1', '--beyond-file', str(beyond), '--out', str(out)])
     assert rc == 0
     text = out.read_text()
@@ -131,3 +132,5 @@ def test_report_writes_markdown(tmp_path):
     assert '67.4' in text and '103.7' in text and '98.5' in text
     assert 'do not edit by hand' in text
     assert "The tension channel (beyond the paper's protocol)" in text
+    assert "## Exploration schedules (the paper's protocol)" in text
+    assert text.count('| +20 deg every 4.5 cm, no health-index explorations |') == 1

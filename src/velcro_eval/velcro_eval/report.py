@@ -13,12 +13,16 @@ One command runs
 4. the noise sweep (3 and 5 deg; improved and paper-exact);
 5. the beyond-paper scenarios of ``config/scenarios/beyond_paper.yaml`` (each
    repeated with different noise seeds), improved and paper-exact;
-6. the tension channel, beyond the paper's protocol (``--tension``: peels
+6. the exploration schedules against each other (:data:`SCHEDULES`): the E
+   ratios and corner theta at 1 deg, corners at 3 deg, and those corners again
+   with the true theta where F3 runs (the oracle ladder's second rung), which
+   tells a loss the theta estimate causes from one the schedule does;
+7. the tension channel, beyond the paper's protocol (``--tension``: peels
    report their end tension, and a peel whose tension rose explores): the
    shipped configuration and the sparser schedule it allows
    (:data:`TENSION_SCHEDULE`), at 1, 3 and 5 deg noise, and the beyond-paper
    scenarios;
-7. Fig. 5-like plots of one arc and one corner episode;
+8. Fig. 5-like plots of one arc and one corner episode;
 
 and writes ``docs/results.md`` with the results next to the paper's Table I
 (E) and Table II (eta).  Every number in the document comes from these runs.
@@ -70,6 +74,16 @@ ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
 #: sparser: no health-index explorations and one every 10 cm (chosen on seed 31337).
 TENSION_SCHEDULE = ('sparser schedule (explore_spacing 10 cm, no health-index explorations)',
                     {'explore_spacing': 0.10, 'explore_on_health': False})
+#: Exploration schedules of the direction-only method (planner changes to the shipped one):
+#: the flat-strap E is mostly explorations, and corners under noise need them.
+SCHEDULES = (
+    ('shipped: +30 deg every 5 cm, health-index explorations', {}),
+    ('+20 deg every 4.5 cm, no health-index explorations',
+     {'explore_dphi_deg': 20.0, 'explore_spacing': 0.045, 'explore_on_health': False}),
+    ('+30 deg every 10 cm, no health-index explorations', TENSION_SCHEDULE[1]),
+    ('+45 deg every 5 cm, health-index explorations', {'explore_dphi_deg': 45.0}),
+)
+SCHEDULE_NOISE = 3.0
 
 #: The paper's Table I (E) and Table II (eta, %), flat / arc / corner.
 PAPER_E = {'full_obs': {'flat': 50.0, 'arc': 51.3, 'corner': 50.6},
@@ -281,6 +295,26 @@ def table_tension(blocks: Dict[str, dict]) -> List[str]:
     return lines
 
 
+def table_schedules(blocks: Dict[str, dict]) -> List[str]:
+    """Return the schedule table: ratios and corner theta at 1 deg, corner eta at 3 deg."""
+    lines = ['| schedule | flat ratio | arc ratio | corner ratio | corner theta RMSE deg | '
+             f'corner eta % | corner eta % at {SCHEDULE_NOISE:g} deg | the same with the true '
+             'theta where F3 runs (diagnostic) | explorations per flat strap |',
+             '|---|---|---|---|---|---|---|---|---|']
+    for label, block in blocks.items():
+        pf = block['1']['results']['pf_heuristic']
+        noisy = block['noisy']['results']['pf_heuristic']['corner']
+        oracle = block['oracle']['results']['pf_heuristic']['corner']
+        lines.append(
+            f'| {label} | {_f(pf["flat"].get("ratio_to_full_obs"), ".2f")} | '
+            f'{_f(pf["arc"].get("ratio_to_full_obs"), ".2f")} | '
+            f'{_f(pf["corner"].get("ratio_to_full_obs"), ".2f")} | '
+            f'{_f(pf["corner"]["rmse_theta_deg"], ".1f")} | '
+            f'{100 * pf["corner"]["success_rate"]:.1f} | {100 * noisy["success_rate"]:.1f} | '
+            f'{100 * oracle["success_rate"]:.1f} | {_f(pf["flat"]["mean_explorations"], ".1f")} |')
+    return lines
+
+
 def verdict(block: dict) -> List[str]:
     """Return the target check lines of the paper-protocol block."""
     out = []
@@ -369,6 +403,20 @@ def build_markdown(doc: dict) -> str:
         lines += ['', f'## Oracle ladder (diagnostic only; {doc["oracle_episodes"]} corners)',
                   '']
         lines += table_oracle(doc['oracle'])
+    if doc.get('schedules'):
+        lines += ['', "## Exploration schedules (the paper's protocol)", '',
+                  "On a flat strap the method's E above Full-Obs is almost all explorations "
+                  '(about 1.1 each, out and back), so a cheaper schedule costs less there. '
+                  'Corners under noise need the explorations: between two of them a bend turns '
+                  'theta unseen, since a peel moves beta by less than the noise (a 10 deg theta '
+                  'error moves the next beta by 0.7 deg at r = 10 cm, 0.15 deg at 50 cm). '
+                  f'The ratios and theta are at 1 deg ({main_g["episodes"]} configurations per '
+                  "shape, the main run's Full-Obs E); the corners at "
+                  f'{SCHEDULE_NOISE:g} deg are {doc["schedule_episodes"]} configurations. '
+                  'The last corner column gives the filter the true theta where F3 runs '
+                  "(the oracle ladder's second rung, diagnostic only): a loss it removes is the "
+                  "theta estimate's, one it keeps is the schedule's.", '']
+        lines += table_schedules(doc['schedules'])
     lines += ['', '### All figures', '']
     lines += table_detail(main_g, 'Improved')
     lines += ['']
@@ -451,6 +499,26 @@ def source_digest() -> Dict[str, str]:
     return out
 
 
+def run_schedules(doc: dict, args: argparse.Namespace, base: EpisodeConfig, planner,
+                  workers: int) -> None:
+    """Run the :data:`SCHEDULES` blocks into ``doc['schedules']`` (see the module docstring)."""
+    main = doc['paper']['improved']
+    for label, changes in SCHEDULES:
+        cfg = replace(base, planner=planner_from_params(planner, changes))
+        entry = {'1': main}
+        if changes:
+            entry['1'] = run_block(PAPER_SHAPES, main['episodes'], args.seed, cfg, workers,
+                                   label=f'schedule {label[:20]}', methods=('pf_heuristic',))
+            entry['1']['results']['full_obs'] = main['results']['full_obs']
+            _ratios(entry['1'])
+        for key, oracle in (('noisy', 'none'), ('oracle', 'theta_f3')):
+            entry[key] = run_block(('corner',), args.schedule_episodes, args.seed,
+                                   replace(cfg, noise_deg=SCHEDULE_NOISE, oracle=oracle),
+                                   workers, label=f'schedule {oracle} {label[:20]}',
+                                   methods=('pf_heuristic',))
+        doc['schedules'][label] = entry
+
+
 def run_tension(doc: dict, args: argparse.Namespace, base: EpisodeConfig, planner,
                 workers: int) -> None:
     """Run the tension-channel blocks into ``doc['tension']`` (see the module docstring)."""
@@ -498,6 +566,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                    help='configurations per shape of each ablation row (0: none; default 60)')
     p.add_argument('--oracle-episodes', type=int, default=100,
                    help='corners per oracle rung (0: none; default 100)')
+    p.add_argument('--schedule-episodes', type=int, default=200,
+                   help=f'corners at {SCHEDULE_NOISE:g} deg per exploration schedule (0: no '
+                        'schedule table; default 200)')
     p.add_argument('--no-tension', action='store_true',
                    help='skip the tension-channel runs (beyond the paper protocol)')
     p.add_argument('--plots', action='store_true',
@@ -522,7 +593,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     today = EpisodeConfig(planner=t_planner, filter_overrides=t_filter)
     start = time.monotonic()
     doc: Dict[str, Any] = {'paper': {}, 'sweep': {}, 'beyond': {}, 'ablation': {},
-                           'oracle': {}, 'tension': {}}
+                           'oracle': {}, 'schedules': {}, 'tension': {}}
     doc['paper']['improved'] = run_block(PAPER_SHAPES, args.episodes, args.seed, base,
                                          workers, label='1 deg improved')
     doc['paper']['paper'] = run_block(PAPER_SHAPES, args.episodes, args.seed, paper, workers,
@@ -549,6 +620,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             doc['oracle'][f'{name}|{oracle}'] = run_block(
                 ('corner',), args.oracle_episodes, args.seed, replace(cfg0, oracle=oracle),
                 workers, label=f'oracle {oracle} {name}', methods=('pf_heuristic',))
+    doc['schedule_episodes'] = args.schedule_episodes
+    if args.schedule_episodes > 0:
+        run_schedules(doc, args, base, planner, workers)
     doc['sweep_episodes'] = args.sweep_episodes
     if not args.no_sweep:
         for noise in SWEEP_NOISE:
