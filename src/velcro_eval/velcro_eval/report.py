@@ -566,9 +566,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                    help='configurations per shape of each ablation row (0: none; default 60)')
     p.add_argument('--oracle-episodes', type=int, default=100,
                    help='corners per oracle rung (0: none; default 100)')
-    p.add_argument('--schedule-episodes', type=int, default=200,
+    p.add_argument('--schedule-episodes', type=int, default=600,
                    help=f'corners at {SCHEDULE_NOISE:g} deg per exploration schedule (0: no '
-                        'schedule table; default 200)')
+                        'schedule table; default 600)')
     p.add_argument('--no-tension', action='store_true',
                    help='skip the tension-channel runs (beyond the paper protocol)')
     p.add_argument('--plots', action='store_true',
