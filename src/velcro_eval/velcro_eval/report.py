@@ -407,9 +407,10 @@ def build_markdown(doc: dict) -> str:
         lines += ['', "## Exploration schedules (the paper's protocol)", '',
                   "On a flat strap the method's E above Full-Obs is almost all explorations "
                   '(about 1.1 each, out and back), so a cheaper schedule costs less there. '
-                  'Corners under noise need the explorations: between two of them a bend turns '
-                  'theta unseen, since a peel moves beta by less than the noise (a 10 deg theta '
-                  'error moves the next beta by 0.7 deg at r = 10 cm, 0.15 deg at 50 cm). '
+                  'Corners under noise need the explorations: between two of them the filter '
+                  'sees a bend only through beta after each peel, which moves by less than the '
+                  'noise (a 10 deg theta error moves the next beta by 0.7 deg at r = 10 cm, '
+                  '0.15 deg at 50 cm), too slowly for the start of a tight bend. '
                   f'The ratios and theta are at 1 deg ({main_g["episodes"]} configurations per '
                   "shape, the main run's Full-Obs E); the corners at "
                   f'{SCHEDULE_NOISE:g} deg are {doc["schedule_episodes"]} configurations. '
