@@ -9,10 +9,12 @@ velcro_estimator:
     sigma_tip: 0.003  # F2 std of each tip coordinate (eq. 6) [m]
     # F3 std of the theta residual (eq. 7); the fit's own sigma adds in quadrature
     sigma_theta_deg: 2.0
-    process_h_per_m: 0.05  # hinge offset normal to theta per metre peeled (surface shape) [m/m]
-    process_r_per_m: 0.05  # error of the peeled amount per metre peeled [m/m]
-    process_phi_per_m: 0.5  # phi noise per metre peeled [rad/m]
-    process_theta_per_m: 15.0  # theta random walk of eq. (7) per metre peeled [rad/m]
+    # A peel's process noise is a random walk along the strap: std per square root of
+    # the length peeled, the same variance per metre whatever step_length.
+    process_h_per_sqrt_m: 0.005  # hinge offset normal to theta (surface shape) [m/m^0.5]
+    process_r_per_sqrt_m: 0.005  # error of the peeled amount [m/m^0.5]
+    process_phi_per_sqrt_m: 0.05  # phi noise [rad/m^0.5]
+    process_theta_per_sqrt_m: 1.38  # theta random walk of eq. (7) [rad/m^0.5]
     process_phi_per_rad: 0.005  # phi noise per radian of a rotation
     # a peel turns theta by the theta fit's curvature times dr (beyond the paper)
     theta_curvature_feedforward: true

@@ -2,7 +2,7 @@
 # SI units (m, rad); keys ending in _deg are degrees.
 velcro_planner:
   ros__parameters:
-    step_length: 0.01                # d of the peeling action (Algorithm 1: 1 cm)
+    step_length: 0.005               # d of the peeling action (Algorithm 1: 1 cm); 5 mm halves how far phi - theta strays on a bend
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1), less half the convex margin
     explore_dphi_deg: 30.0           # delta phi of the exploratory action (Algorithm 1: -45; + turns toward steep peel angles)
     reorient_tolerance_deg: 0.5      # reorient when phi - theta is off its target by more than this
@@ -25,4 +25,4 @@ velcro_planner:
     explore_turn_deg: 3.0            # theta turn the track curvature may add between explorations
     explore_until_theta: true        # explore before the first peel and until theta is measured
     blind_step: 0.005                # first peel while theta is unmeasured (m), doubled each time, unguarded
-    explore_on_health: true          # Algorithm 1's exploration with probability z
+    explore_on_health: false         # Algorithm 1's exploration with probability z (adds flat explorations for no theta gain)

@@ -243,7 +243,7 @@ def test_full_obs_reorients_exactly_then_peels_on_the_bisector():
     step = planner.next_step(state)
     assert step.phase == 'peel'
     assert step.action.alpha == pytest.approx(theta + math.pi / 4)
-    assert step.action.d == pytest.approx(0.01)
+    assert step.action.d == pytest.approx(PlannerConfig().step_length)
     with pytest.raises(ValueError):
         planner.next_step(np.array([0.0, 0.0, np.nan, 0.0, 0.1]))
 

@@ -63,6 +63,16 @@ convex_margin / 2`` (the paper's ``alpha = theta + (phi - theta) / 2``, which
 holds phi on a flat strap).  A convex bend turns theta away from phi between
 two measurements of it, toward the run-away peel near pi; the margin costs
 ``1 + margin^2`` per cm of eq. (9) instead of 1.
+The step length (beyond the paper) is 5 mm where Algorithm 1 peels 1 cm.  A
+bend turns theta under the hinge between two reorientations, so phi - theta
+strays half as far before the next correction; E counts centimetres and
+radians, not steps, so the shorter peel costs only the extra reorientations
+that follow the estimate's noise.  Without the health-index explorations
+(``explore_on_health``, which add explorations on flat straps for no theta
+gain), corner theta falls from 8.1-8.3 to 7.3 deg per step and the corners at 3
+deg of noise kept rise from 95 to 99 %, for a flat ratio of 1.52 instead of
+1.50 (held-out seeds, docs/results.md).  On the robot an episode takes about
+1.5 times as long.
 ``PlannerConfig.paper_exact()`` is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
@@ -82,6 +92,8 @@ from velcro_estimator.strap_model import (
     Action, peel_increment, PHI, R, right_angle_theta, THETA, wrap_angle)
 
 HALF_PI = 0.5 * math.pi
+#: d of the peeling action in Algorithm 1 (1 cm), which ``PlannerConfig.paper_exact`` restores.
+ALGORITHM1_STEP = 0.01
 
 
 REORIENT = 'reorient'
@@ -157,7 +169,7 @@ class PlannerConfig:
 
     Fields (SI units):
 
-        step_length: d of the peeling action, metres (Algorithm 1: 1 cm).
+        step_length: d of the peeling action, metres (Algorithm 1: 1 cm; shipped: 5 mm).
         peel_offset: alpha - theta of the peeling action (Algorithm 1: pi/4).
         explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4;
             the sign chooses the side of the strap the exploration turns to).
@@ -192,8 +204,9 @@ class PlannerConfig:
             diverged or was re-initialized (beyond Algorithm 1).
     """
 
-    step_length: float = param(0.01, 'd of the peeling action (Algorithm 1: 1 cm) [m]', low=0.0,
-                               high=0.1)
+    step_length: float = param(0.005, 'd of the peeling action (Algorithm 1: 1 cm; 5 mm halves '
+                               'how far phi - theta strays on a bend before the next '
+                               'reorientation) [m]', low=0.0, high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg), less half the convex margin', deg=True)
     explore_dphi: float = param(math.pi / 6.0, 'delta phi of the exploratory action '
@@ -238,8 +251,9 @@ class PlannerConfig:
     explore_turn: float = param(math.radians(3.0), 'theta turn the track curvature may '
                                 'accumulate between explorations', low=0.0, high=math.pi,
                                 deg=True)
-    explore_on_health: bool = param(True, "Algorithm 1's exploration with probability z (off: "
-                                    'only the schedule explores; beyond the paper)')
+    explore_on_health: bool = param(False, "Algorithm 1's exploration with probability z (off: "
+                                    'only the schedule explores, beyond the paper: z adds '
+                                    'explorations on flat straps for no theta gain)')
     explore_until_theta: bool = param(True, 'explore before the first peel and after each peel '
                                       'until the filter has a theta measurement (beyond '
                                       'Algorithm 1)')
@@ -291,7 +305,10 @@ class PlannerConfig:
 
     def paper_exact(self) -> 'PlannerConfig':
         """Return this config as Algorithm 1 exactly (every addition beyond the paper off)."""
-        return replace(self, explore_dphi=-math.pi / 4.0, guard_enabled=False,
+        return replace(self, step_length=ALGORITHM1_STEP,
+                       guard_min_step=min(self.guard_min_step, ALGORITHM1_STEP),
+                       blind_step=min(self.blind_step, ALGORITHM1_STEP),
+                       explore_dphi=-math.pi / 4.0, guard_enabled=False,
                        explore_on_divergence=False, explore_spacing=0.0,
                        explore_until_theta=False, explore_on_health=True, convex_margin=0.0)
 

@@ -42,7 +42,7 @@ def _initialized(seed=0, **cfg):
 def test_config_validation_names_field_and_range():
     cases = {
         'num_particles': 1, 'sigma_beta': 0.0, 'sigma_tip': -1.0, 'sigma_theta': math.nan,
-        'process_theta_per_m': -0.1, 'prior_r_mean': 0.0, 'prior_psi_halfwidth': 2.0,
+        'process_theta_per_sqrt_m': -0.1, 'prior_r_mean': 0.0, 'prior_psi_halfwidth': 2.0,
         'roughening_k': -1.0, 'resampling': 'bogus', 'decomposition': 'both',
         'theta_source': 'x', 'rotation_sigma_tip': 0.0,
         'health_low': 1.0, 'health_high': 1.5, 'divergence_log_likelihood': 1.0,
@@ -432,3 +432,29 @@ def test_sigma_beta_is_the_configured_sensor_noise():
     X = apply_action(X, a)
     pf.step(a, expected_beta(X) + 0.2, tip_position(X))
     assert pf.sigma_beta == pytest.approx(math.radians(3.0))
+
+
+@pytest.mark.parametrize('field', ['process_theta_per_sqrt_m', 'process_h_per_sqrt_m'])
+def test_process_noise_per_length_peeled_is_independent_of_the_step(field):
+    # Peeling the same length in 1 cm or in 5 mm steps spreads theta (or the
+    # hinge normal to the surface) alike: a random walk per length peeled. With
+    # a std proportional to dr, the 5 mm spread would be 1/sqrt(2) = 0.71 of the
+    # 1 cm one. 4000 particles: the std's standard error is about 1.1 %.
+    off = dict.fromkeys(('process_theta_per_sqrt_m', 'process_h_per_sqrt_m',
+                         'process_r_per_sqrt_m', 'process_phi_per_sqrt_m'), 0.0)
+    normal = np.array([-math.sin(TILT), math.cos(TILT)])
+    spreads = []
+    for d, steps in ((0.01, 4), (0.005, 8)):
+        pf = _filter(3, num_particles=4000, **{**off, field: 0.5})
+        pf.initialize(tip_position(_truth()), expected_beta(_truth()))
+        X0 = np.tile(_truth(), (4000, 1))
+        pf.set_particles(X0)
+        for _ in range(steps):
+            pf.predict(Action.peel(TILT + math.pi / 4, d))
+        X = pf.particles
+        if field == 'process_theta_per_sqrt_m':
+            spread = np.std(wrap_angle(X[:, THETA] - TILT))
+        else:
+            spread = np.std(X[:, [HX, HY]] @ normal)
+        spreads.append(spread / math.sqrt(np.mean(X[:, R] - X0[:, R])))
+    assert spreads[1] / spreads[0] == pytest.approx(1.0, abs=0.06)

@@ -46,15 +46,16 @@ def reference_step_loop(particles, action: Action, beta: float, config, rng):
         for i in range(n):
             hx, hy, th, ph, r = X[i]
             hx, hy, th, ph, r, dr = _peel_one(hx, hy, th, ph, r, action.alpha, action.d, max_dr)
-            ph = wrap_angle(ph + config.process_phi_per_m * dr * noise[3, i])
-            ds = max(dr + config.process_r_per_m * dr * noise[0, i], 0.0)
-            dn = config.process_h_per_m * dr * noise[1, i]
+            step = math.sqrt(dr)
+            ph = wrap_angle(ph + config.process_phi_per_sqrt_m * step * noise[3, i])
+            ds = max(dr + config.process_r_per_sqrt_m * step * noise[0, i], 0.0)
+            dn = config.process_h_per_sqrt_m * step * noise[1, i]
             ct = math.cos(th)
             st = math.sin(th)
             hx += (ds - dr) * ct - dn * st
             hy += (ds - dr) * st + dn * ct
             r += ds - dr
-            th = wrap_angle(th + config.process_theta_per_m * dr * noise[2, i])
+            th = wrap_angle(th + config.process_theta_per_sqrt_m * step * noise[2, i])
             out.append([hx, hy, th, ph, r])
     else:
         noise = rng.standard_normal(n)

@@ -80,7 +80,7 @@ class FilterConfig:
     Every tunable of the particle filter, in SI units (m, rad).
 
     The paper's filter needs: num_particles, sigma_beta (eq. 5), sigma_tip
-    (eq. 6), sigma_theta and process_theta_per_m (eq. 7), the process noise
+    (eq. 6), sigma_theta and process_theta_per_sqrt_m (eq. 7), the process noise
     of eq. (3), the prior, the F3 roughening and the health thresholds. The
     rest is beyond the paper, each with a switch or a zero that turns it off
     (:meth:`paper_exact` returns the config with all of them off):
@@ -110,13 +110,15 @@ class FilterConfig:
     sigma_tip: float = param(0.003, 'F2 std of each tip coordinate (eq. 6) [m]', low=0.0)
     sigma_theta: float = param(math.radians(2.0), 'F3 std of the theta residual (eq. 7); the '
                                "fit's own sigma adds in quadrature", low=0.0, deg=True)
-    process_h_per_m: float = param(0.05, 'hinge offset normal to theta per metre peeled '
-                                   '(surface shape) [m/m]', low=0.0)
-    process_r_per_m: float = param(0.05, 'error of the peeled amount per metre peeled [m/m]',
-                                   low=0.0)
-    process_phi_per_m: float = param(0.5, 'phi noise per metre peeled [rad/m]', low=0.0)
-    process_theta_per_m: float = param(15.0, 'theta random walk of eq. (7) per metre peeled '
-                                       '[rad/m]', low=0.0)
+    # The process noise of a peel is a random walk along the strap: std per square
+    # root of the length peeled, so a metre of strap has the same variance whatever
+    # step_length (a std per metre would halve it per metre when d halves).
+    process_h_per_sqrt_m: float = param(0.005, 'hinge offset normal to theta (surface shape) '
+                                        '[m/m^0.5]', low=0.0)
+    process_r_per_sqrt_m: float = param(0.005, 'error of the peeled amount [m/m^0.5]', low=0.0)
+    process_phi_per_sqrt_m: float = param(0.05, 'phi noise [rad/m^0.5]', low=0.0)
+    process_theta_per_sqrt_m: float = param(1.38, 'theta random walk of eq. (7) [rad/m^0.5]',
+                                            low=0.0)
     process_phi_per_rad: float = param(0.005, 'phi noise per radian of a rotation', low=0.0)
     theta_curvature_feedforward: bool = param(True, "a peel turns theta by the theta fit's "
                                               'curvature times dr (beyond the paper)')
@@ -199,8 +201,8 @@ class FilterConfig:
                      'peel_force_nominal', 'peel_force_log_std'):
             if not real(name) > 0.0:
                 fail(name, '> 0')
-        for name in ('process_h_per_m', 'process_r_per_m', 'process_phi_per_m',
-                     'process_theta_per_m', 'process_phi_per_rad', 'prior_r_std',
+        for name in ('process_h_per_sqrt_m', 'process_r_per_sqrt_m', 'process_phi_per_sqrt_m',
+                     'process_theta_per_sqrt_m', 'process_phi_per_rad', 'prior_r_std',
                      'roughening_k', 'roughening_min_std', 'rotation_sigma_dphi'):
             if not real(name) >= 0.0:
                 fail(name, '>= 0')
@@ -674,16 +676,17 @@ class ParticleFilter:
         noise = self.rng.standard_normal((4, n))
         out = np.empty((n, STATE_DIM), order='F')
         phi = np.arctan2(vy - dr * sth, vx - dr * cth)
-        phi += (cfg.process_phi_per_m * dr) * noise[3]
+        step = np.sqrt(dr)
+        phi += (cfg.process_phi_per_sqrt_m * step) * noise[3]
         out[:, PHI] = wrap_angle(phi)
-        ds = (cfg.process_r_per_m * dr) * noise[0]
+        ds = (cfg.process_r_per_sqrt_m * step) * noise[0]
         ds += dr
         np.maximum(ds, 0.0, out=ds)
-        dn = (cfg.process_h_per_m * dr) * noise[1]
+        dn = (cfg.process_h_per_sqrt_m * step) * noise[1]
         out[:, HX] = X[:, HX] + ds * cth - dn * sth
         out[:, HY] = X[:, HY] + ds * sth + dn * cth
         out[:, R] = r + ds
-        theta = (cfg.process_theta_per_m * dr) * noise[2]
+        theta = (cfg.process_theta_per_sqrt_m * step) * noise[2]
         theta += th
         fit = self._last_fit
         if cfg.theta_curvature_feedforward and fit is not None and fit.curvature:

@@ -133,4 +133,4 @@ def test_report_writes_markdown(tmp_path):
     assert 'do not edit by hand' in text
     assert "The tension channel (beyond the paper's protocol)" in text
     assert "## Exploration schedules (the paper's protocol)" in text
-    assert text.count('| +20 deg every 4.5 cm, no health-index explorations |') == 1
+    assert text.count('| +20 deg every 4.5 cm, 1 cm peels |') == 1

@@ -204,13 +204,13 @@ def test_the_tension_channel_reports_each_peel_s_peel_force(monkeypatch):
 
 
 def test_a_tension_rise_saves_a_run_away_corner_and_leaves_flat_straps_alone():
-    # Seed 31337, corner 54, 3 deg noise: the bend starts 1 cm after an exploration and,
-    # with the force direction only, the peel runs away before the next one (traced).
+    # Seed 31337, corner 86, 3 deg noise: with the force direction only, the peel runs
+    # away (the one loss of corners 0-399 there); its tension shows it.
     cfg = _shipped(noise_deg=3.0)
-    scenario = make_scenario('corner', 31337, 54)
-    blind = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 54), cfg)
+    scenario = make_scenario('corner', 31337, 86)
+    blind = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 86), cfg)
     assert not blind.success and blind.reason == 'forbidden_zone' and blind.tension_rises == 0
-    felt = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 54),
+    felt = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 86),
                        replace(cfg, tension=True))
     assert felt.success and felt.tension_rises >= 1
     # On a flat strap psi stays at its target, so the tension never rises 1.5 x.
@@ -249,3 +249,17 @@ def test_the_filter_gets_each_peel_s_tension(monkeypatch):
     seen.clear()
     run_episode(scenario, 'pf_heuristic', make_rngs(0, 'flat', 0), _shipped())
     assert not seen
+
+
+def test_theta_rmse_per_length_peeled_weights_each_step_by_its_peel():
+    assert ep._rms([1.0, 3.0], [1.0, 0.0]) == pytest.approx(1.0)
+    assert ep._rms([1.0, 3.0], [1.0, 1.0]) == pytest.approx(math.sqrt(5.0))
+    scenario = make_scenario('corner', 0, 0)
+    res = run_episode(scenario, 'pf_heuristic', make_rngs(0, 'corner', 0), EpisodeConfig(),
+                      'corner', 0)
+    assert res.rmse_theta_peeled_deg is not None and math.isfinite(res.rmse_theta_peeled_deg)
+    # Rotations peel nothing, so the two figures differ.
+    assert res.rmse_theta_peeled_deg != pytest.approx(res.rmse_theta_deg, rel=1e-3)
+    assert aggregate([res.summary()], ['corner'], ['pf_heuristic'])['pf_heuristic']['corner'][
+        'rmse_theta_peeled_deg'] \
+        == pytest.approx(res.rmse_theta_peeled_deg)

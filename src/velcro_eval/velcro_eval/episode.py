@@ -168,6 +168,9 @@ class EpisodeResult:
     guard_interventions: int = 0
     rmse_hinge_cm: Optional[float] = None
     rmse_theta_deg: Optional[float] = None
+    #: theta's RMSE with each step weighted by the length it peeled: per metre of
+    #: strap, so a shorter step_length cannot improve it by sampling more often
+    rmse_theta_peeled_deg: Optional[float] = None
     rmse_phi_deg: Optional[float] = None
     rmse_r_cm: Optional[float] = None
     min_angle_deg: float = float('nan')
@@ -360,6 +363,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
     err_th: List[float] = []
     err_phi: List[float] = []
     err_r: List[float] = []
+    peeled: List[float] = []
+    last_r = [None]
     angles: List[float] = []
 
     def on_step(record: StepRecord) -> None:
@@ -372,6 +377,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
             err_th.append(float(wrap_angle(mean[THETA] - true[THETA])))
             err_phi.append(float(wrap_angle(mean[PHI] - true[PHI])))
             err_r.append(float(mean[R] - true[R]))
+            peeled.append(0.0 if last_r[0] is None else max(float(true[R]) - last_r[0], 0.0))
+        last_r[0] = float(true[R])
         if record.plan.action.s == 0:
             angles.append(float(wrap_angle(true[PHI] - true[THETA])))
         if trace is not None:
@@ -412,6 +419,8 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
         result.rmse_theta_deg = math.degrees(_rms(err_th))
         result.rmse_phi_deg = math.degrees(_rms(err_phi))
         result.rmse_r_cm = 100.0 * _rms(err_r)
+        if sum(peeled) > 0.0:
+            result.rmse_theta_peeled_deg = math.degrees(_rms(err_th, peeled))
     if angles:
         result.min_angle_deg = math.degrees(min(angles))
         result.max_angle_deg = math.degrees(max(angles))
@@ -447,9 +456,9 @@ def rotation_about(tip, centre, hinge, dphi: float) -> float:
     return signed_angle(tip - hinge, end - hinge)
 
 
-def _rms(values: List[float]) -> float:
+def _rms(values: List[float], weights: Optional[List[float]] = None) -> float:
     arr = np.asarray(values, dtype=float)
-    return float(np.sqrt(np.mean(arr * arr)))
+    return float(np.sqrt(np.average(arr * arr, weights=weights)))
 
 
 def with_guard(config: EpisodeConfig, enabled: bool) -> EpisodeConfig:

@@ -68,20 +68,23 @@ ABLATION = (
     ('with the look-ahead guard (off in the shipped configuration)', {'guard_enabled': True},
      {}),
     ('no convex margin (phi - theta = 90 deg)', {'convex_margin_deg': 0.0}, {}),
+    ("peels of 1 cm (Algorithm 1's d)", {'step_length': 0.01}, {}),
+    ("Algorithm 1's health-index explorations", {'explore_on_health': True}, {}),
 )
 ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
 #: With the tension channel, a run-away peel shows in the tension, so the schedule may be
-#: sparser: no health-index explorations and one every 10 cm (chosen on seed 31337).
-TENSION_SCHEDULE = ('sparser schedule (explore_spacing 10 cm, no health-index explorations)',
-                    {'explore_spacing': 0.10, 'explore_on_health': False})
+#: sparser: one exploration every 10 cm (chosen on seed 31337).
+TENSION_SCHEDULE = ('sparser schedule (explore_spacing 10 cm)', {'explore_spacing': 0.10})
 #: Exploration schedules of the direction-only method (planner changes to the shipped one):
 #: the flat-strap E is mostly explorations, and corners under noise need them.
 SCHEDULES = (
-    ('shipped: +30 deg every 5 cm, health-index explorations', {}),
-    ('+20 deg every 4.5 cm, no health-index explorations',
-     {'explore_dphi_deg': 20.0, 'explore_spacing': 0.045, 'explore_on_health': False}),
-    ('+30 deg every 10 cm, no health-index explorations', TENSION_SCHEDULE[1]),
-    ('+45 deg every 5 cm, health-index explorations', {'explore_dphi_deg': 45.0}),
+    ('shipped: +30 deg every 5 cm, 5 mm peels', {}),
+    ('before: +30 deg every 5 cm, health-index explorations, 1 cm peels',
+     {'step_length': 0.01, 'explore_on_health': True}),
+    ('+20 deg every 4.5 cm, 1 cm peels',
+     {'explore_dphi_deg': 20.0, 'explore_spacing': 0.045, 'step_length': 0.01}),
+    ('+30 deg every 10 cm, 5 mm peels', TENSION_SCHEDULE[1]),
+    ('+45 deg every 5 cm, 5 mm peels', {'explore_dphi_deg': 45.0}),
 )
 SCHEDULE_NOISE = 3.0
 
@@ -247,8 +250,9 @@ def table_failures(blocks: Dict[str, dict]) -> List[str]:
 
 def table_ablation(main: dict, blocks: Dict[str, dict]) -> List[str]:
     """Return the ablation: each lever off, per shape (eta, E ratio, theta and hinge RMSE)."""
-    lines = ['| configuration | shape | eta % | E mean | ratio | theta RMSE deg | '
-             'hinge RMSE cm | explorations |', '|---|---|---|---|---|---|---|---|']
+    lines = ['| configuration | shape | eta % | E mean | ratio | theta RMSE deg | theta RMSE '
+             'per length peeled deg | hinge RMSE cm | explorations |',
+             '|---|---|---|---|---|---|---|---|---|']
     for label, block in blocks.items():
         for shape in block['shapes']:
             e = block['results']['pf_heuristic'][shape]
@@ -257,8 +261,8 @@ def table_ablation(main: dict, blocks: Dict[str, dict]) -> List[str]:
             lines.append(
                 f'| {label} | {shape} | {100 * e["success_rate"]:.1f} | '
                 f'{_f(e["mean_cost"])} | {_f(ratio, ".2f")} | '
-                f'{_f(e["rmse_theta_deg"], ".1f")} | {_f(e["rmse_hinge_cm"], ".2f")} | '
-                f'{_f(e["mean_explorations"], ".1f")} |')
+                f'{_f(e["rmse_theta_deg"], ".1f")} | {_f(e.get("rmse_theta_peeled_deg"), ".1f")}'
+                f' | {_f(e["rmse_hinge_cm"], ".2f")} | {_f(e["mean_explorations"], ".1f")} |')
     return lines
 
 
@@ -298,9 +302,10 @@ def table_tension(blocks: Dict[str, dict]) -> List[str]:
 def table_schedules(blocks: Dict[str, dict]) -> List[str]:
     """Return the schedule table: ratios and corner theta at 1 deg, corner eta at 3 deg."""
     lines = ['| schedule | flat ratio | arc ratio | corner ratio | corner theta RMSE deg | '
+             'the same per length peeled | '
              f'corner eta % | corner eta % at {SCHEDULE_NOISE:g} deg | the same with the true '
              'theta where F3 runs (diagnostic) | explorations per flat strap |',
-             '|---|---|---|---|---|---|---|---|---|']
+             '|---|---|---|---|---|---|---|---|---|---|']
     for label, block in blocks.items():
         pf = block['1']['results']['pf_heuristic']
         noisy = block['noisy']['results']['pf_heuristic']['corner']
@@ -310,6 +315,7 @@ def table_schedules(blocks: Dict[str, dict]) -> List[str]:
             f'{_f(pf["arc"].get("ratio_to_full_obs"), ".2f")} | '
             f'{_f(pf["corner"].get("ratio_to_full_obs"), ".2f")} | '
             f'{_f(pf["corner"]["rmse_theta_deg"], ".1f")} | '
+            f'{_f(pf["corner"].get("rmse_theta_peeled_deg"), ".1f")} | '
             f'{100 * pf["corner"]["success_rate"]:.1f} | {100 * noisy["success_rate"]:.1f} | '
             f'{100 * oracle["success_rate"]:.1f} | {_f(pf["flat"]["mean_explorations"], ".1f")} |')
     return lines
@@ -416,7 +422,9 @@ def build_markdown(doc: dict) -> str:
                   f'{SCHEDULE_NOISE:g} deg are {doc["schedule_episodes"]} configurations. '
                   'The last corner column gives the filter the true theta where F3 runs '
                   "(the oracle ladder's second rung, diagnostic only): a loss it removes is the "
-                  "theta estimate's, one it keeps is the schedule's.", '']
+                  "theta estimate's, one it keeps is the schedule's. Theta per length peeled "
+                  "weights each step's error by the length that step peeled, so a shorter peel "
+                  'cannot improve it by sampling the same error more often.', '']
         lines += table_schedules(doc['schedules'])
     lines += ['', '### All figures', '']
     lines += table_detail(main_g, 'Improved')
@@ -457,7 +465,7 @@ def today_configs(planner, filter_params: Dict[str, Any]):
     old = replace(paper_planner, guard_enabled=True, explore_on_divergence=True)
     fcfg = FilterConfig.from_mapping(filter_params)
     fcfg = replace(fcfg, decomposition='paper', rotation_update=False, theta_source='fit',
-                   process_theta_per_m=6.0, rotation_sigma_tip=0.001)
+                   process_theta_per_sqrt_m=0.55, rotation_sigma_tip=0.001)
     return old, params_mod.to_params(fcfg)
 
 
