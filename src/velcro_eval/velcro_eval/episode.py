@@ -97,7 +97,7 @@ class EpisodeConfig:
         path_noise: radial scatter of that path [m] (the tautness loop's error).
         path_samples: tips of a rotation's path that the fit sees (the estimator
             node keeps them at 200 Hz: a median 164 per exploration in
-            ``loop_sim``'s default flat episode; the sim's 10 sub-steps leave 9,
+            ``loop_sim``'s default flat episode; the sim's 5-10 sub-steps leave 4-9,
             too few to estimate the fit's own scatter).
         tension: the tension channel (module docstring; beyond the paper's protocol).
         tension_rise: the rise that makes the loop explore (the planner node's).
@@ -218,11 +218,17 @@ def _filter_module():
     return particle_filter
 
 
+#: Length of the simulator's sub-steps of a peel [m]: the hinge is solved and E
+#: integrated every millimetre (10 sub-steps of Algorithm 1's 1 cm peel), whatever d.
+SUBSTEP_LENGTH = 0.001
+
+
 def make_sim(scenario, config: EpisodeConfig, rng: np.random.Generator):
-    """Build the ground-truth simulator with the configured beta noise."""
+    """Build the ground-truth simulator with the configured beta noise and sub-steps."""
     strap_sim = _sim_modules()
     kwargs = dict(config.sim_overrides)
     kwargs['beta_noise_std'] = math.radians(config.noise_deg)
+    kwargs.setdefault('substeps', max(1, round(config.planner.step_length / SUBSTEP_LENGTH)))
     return strap_sim.StrapSim(scenario, strap_sim.SimConfig(**kwargs), rng)
 
 
