@@ -71,8 +71,8 @@ that follow the estimate's noise.  Without the health-index explorations
 (``explore_on_health``, which add explorations on flat straps for no theta
 gain), corner theta falls from 8.1-8.3 to 7.3 deg per step and the corners at 3
 deg of noise kept rise from 95 to 99 %, for a flat ratio of 1.52 instead of
-1.50 (held-out seeds, docs/results.md).  On the robot an episode takes about
-1.5 times as long.
+1.50 (held-out seeds 4242 and 6060; seed 0 in docs/results.md: 98.3 % at 3
+deg).  On the robot an episode takes about 1.5 times as long.
 ``PlannerConfig.paper_exact()`` is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
