@@ -32,6 +32,7 @@ def tool_force(arm, tension: float, beta: float) -> np.ndarray:
 
 
 def make_core(arm, **kwargs):
+    kwargs.setdefault('strap_ea', 0.0)          # an inextensible strap unless a test says
     config = EstimatorNodeConfig(dwell_duration=0.05, dwell_min_samples=5, **kwargs)
     pf = ParticleFilter(FilterConfig(num_particles=500), np.random.default_rng(1))
     core = EstimatorCore(arm, pf, config)
@@ -178,6 +179,47 @@ def test_the_taut_path_between_steps_measures_a_rotation(arm):
     off.on_wrench(0.5, 'tool0', tool_force(arm, 2.0, PHI_TRUE + math.pi))
     off.request(1.0, 2, UPDATE, Action(0.0, 0.0, 1, math.radians(-25.0)), ('F1', 'F2'))
     assert off.poll(feed(off, arm, 1.0)).observation.executed_dphi is None
+
+
+def test_an_elastic_strap_is_mapped_onto_the_inextensible_one(arm):
+    """Tips come onto the strap of eqs. (3) and (6); a peel is predicted with their move."""
+    ea = 300.0
+    core = make_core(arm, strap_ea=ea)
+    core.request(0.0, 1, INITIALIZE, None)
+    first = core.poll(feed(core, arm, 0.0, tension=1.5))
+    # Before the first estimate the hinge is prior_r_mean along beta: 1.5 N / 300 N of it.
+    raw = arm.tip_plane(Q0)
+    toward = np.array([math.cos(first.observation.beta), math.sin(first.observation.beta)])
+    expected = raw + core.pf.config.prior_r_mean * first.tension / (ea + first.tension) * toward
+    np.testing.assert_allclose(first.observation.tip, expected, atol=1e-12)
+    # A peel that ends at the peel force: the base joint turns, the tip moves 2 cm.
+    names = list(GeometryConfig().joints)
+    q = Q0.copy()
+    q[0] += math.radians(2.0)
+    core.on_joint_state(names, list(q))
+    hinge = core.pf.estimate().hinge
+    before = core.pf.last_tip
+    commanded = Action(0.3, 0.01, 0, 0.0)
+    core.request(1.0, 2, UPDATE, commanded, ('F1',))
+    done = core.poll(feed(core, arm, 1.0, tension=4.5))
+    raw = arm.tip_plane(q)
+    tip = hinge + (raw - hinge) * ea / (ea + done.tension)
+    np.testing.assert_allclose(done.observation.tip, tip, atol=1e-12)
+    assert np.linalg.norm(raw - tip) > 1e-3         # r * T / EA: millimetres here
+    move = tip - before
+    assert done.action.d == pytest.approx(float(np.hypot(*move)), abs=1e-12)
+    assert done.action.alpha == pytest.approx(math.atan2(move[1], move[0]), abs=1e-12)
+    assert abs(done.action.d - commanded.d) > 5e-3
+    np.testing.assert_allclose(core.pf.last_tip, tip, atol=1e-15)
+    # The paper's inextensible strap (EA = 0): the commanded action and the FK tip.
+    plain = make_core(arm)
+    plain.request(0.0, 1, INITIALIZE, None)
+    plain.poll(feed(plain, arm, 0.0, tension=1.5))
+    plain.on_joint_state(names, list(q))
+    plain.request(1.0, 2, UPDATE, commanded, ('F1',))
+    done = plain.poll(feed(plain, arm, 1.0, tension=4.5))
+    assert done.action == commanded
+    np.testing.assert_allclose(done.observation.tip, raw, atol=1e-12)
 
 
 @pytest.mark.parametrize('tension', [0.8, 3.0])

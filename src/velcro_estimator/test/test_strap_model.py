@@ -9,7 +9,7 @@ import pytest
 from velcro_estimator.strap_model import (
     Action, apply_action, CostWeights, expected_beta, HX, HY, path_cost, peel_increment,
     peel_transition, PHI, potential, psi, R, right_angle_theta, rotate_transition, THETA,
-    tip_position, wrap_angle)
+    tip_position, unstretched, wrap_angle)
 
 
 def _state(hx=0.0, hy=0.0, theta=0.0, phi=math.pi / 2, r=0.1):
@@ -232,3 +232,17 @@ def test_right_angle_theta_is_psi_zero_and_wrapped():
     theta = right_angle_theta(phi)
     np.testing.assert_allclose(psi(phi, theta), 0.0, atol=1e-12)
     assert np.all((theta > -np.pi) & (theta <= np.pi))
+
+
+def test_unstretched_maps_a_stretched_tip_onto_the_inextensible_strap():
+    hinge = np.array([0.1, 0.2])
+    r, ea = 0.25, 300.0
+    tension = np.array([0.0, 3.0, 12.0, -1.0])          # a negative reading: no stretch
+    u = np.array([math.cos(math.radians(100.0)), math.sin(math.radians(100.0))])
+    stretched = hinge + r * (1.0 + np.maximum(tension, 0.0) / ea)[:, None] * u
+    np.testing.assert_allclose(unstretched(stretched, hinge, tension, ea),
+                               np.tile(hinge + r * u, (4, 1)), atol=1e-15)
+    # One point, one tension; EA = 0 is the paper's inextensible strap (unchanged).
+    np.testing.assert_allclose(unstretched(stretched[2], hinge, 12.0, ea), hinge + r * u,
+                               atol=1e-15)
+    assert np.array_equal(unstretched(stretched, hinge, tension, 0.0), stretched)

@@ -21,6 +21,16 @@ loop turns a rotation about the estimated hinge while it keeps the strap taut,
 so that path is an arc about the true hinge, and a circle fit to it gives the
 angle actually turned there (``rotation_path_fit``, beyond the paper).
 
+A taut strap stretches (beyond the paper, ``strap_ea``): under the tension T
+the tip is ``r (1 + T / EA)`` from the hinge, where eqs. (3) and (6) put it at
+``r``.  The dwell's tip and the path are mapped onto the inextensible strap
+(:func:`velcro_estimator.strap_model.unstretched`, about the estimated hinge),
+and a peel is predicted with the mapped tip's own move rather than the
+commanded one: a rotation ends at the tautness loop's tension and a peel at the
+peel force, so part of each commanded d only stretches the strap.  On a strap
+of EA = 300 N the commanded d made the filter read that shortfall as the peel
+gain of a wrong theta, until theta was 80-170 deg off (docs/graph_vs_core.md).
+
 Samples with NaN/Inf, or joint states missing a configured joint, are dropped
 and counted, never used.  A dwell that collects too few samples within
 ``dwell_timeout`` fails (:class:`DwellTimeout`): no estimate is invented.
@@ -29,7 +39,7 @@ and counted, never used.  A dwell that collects too few samples within
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 from typing import Deque, Dict, Optional, Sequence
 
@@ -42,7 +52,7 @@ from velcro_estimator.filter_step import (
 from velcro_estimator.hinge_track import executed_rotation
 from velcro_estimator.params import check_ranges, param
 from velcro_estimator.particle_filter import Estimate, ParticleFilter
-from velcro_estimator.strap_model import Action
+from velcro_estimator.strap_model import Action, unstretched
 
 INITIALIZE, UPDATE = 0, 1
 PATH_RATE = 200.0        # [Hz] tip samples kept for a rotation's path fit
@@ -71,6 +81,9 @@ class EstimatorNodeConfig:
     rotation_path_fit: bool = param(True, 'measure the angle a rotation turned about the true '
                                     'hinge from its taut tip path (the force loop turns '
                                     'about the estimated hinge)')
+    strap_ea: float = param(4000.0, 'strap axial stiffness EA: tips under tension are mapped '
+                            "to the inextensible strap's (0: inextensible, the paper) [N]",
+                            low=0.0, high=1e7)
     path_sigma: float = param(2e-4, "radial scatter of a taut tip path (the tautness loop's "
                               'tension error over the strap stiffness) [m]', low=1e-6,
                               high=0.01)
@@ -104,13 +117,19 @@ class Request:
 
 @dataclass(frozen=True, eq=False)
 class Completed:
-    """A finished filter step: its sequence number, estimate, particles and the dwell."""
+    """
+    A finished filter step: its sequence number, estimate, particles and the dwell.
+
+    ``action`` is the one handed to the filter step (a peel's: the mapped tip's
+    move when ``strap_ea`` is set); None at INITIALIZE.
+    """
 
     seq: int
     estimate: Estimate
     particles: np.ndarray
     observation: StepObservation
     tension: float
+    action: Optional[Action] = None
 
 
 class EstimatorCore:
@@ -256,6 +275,16 @@ class EstimatorCore:
         action = request.action
         before = self.pf.last_tip if self.pf.initialized else None
         path = np.reshape(request.path, (-1, 3))
+        if cfg.strap_ea > 0.0:
+            hinge = self.pf.estimate().hinge if self.pf.initialized else \
+                tip + self.pf.config.prior_r_mean * np.array([math.cos(beta), math.sin(beta)])
+            tip = unstretched(tip, hinge, tension, cfg.strap_ea)
+            path = np.column_stack((unstretched(path[:, :2], hinge, path[:, 2], cfg.strap_ea),
+                                    path[:, 2]))
+            if request.mode == UPDATE and action.is_peeling and taut and before is not None:
+                move = tip - before
+                action = replace(action, alpha=math.atan2(move[1], move[0]),
+                                 d=float(np.hypot(*move)))
         if (cfg.rotation_path_fit and request.mode == UPDATE and not action.is_peeling
                 and taut and before is not None):
             executed, executed_std = executed_rotation(path[:, :2], before, tip, action.dphi,
@@ -269,9 +298,9 @@ class EstimatorCore:
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)
         else:
-            filter_step(self.pf, request.action, request.updates,
+            filter_step(self.pf, action, request.updates,
                         request.run_theta_estimator, obs)
         self.last_seq = request.seq
         return Completed(seq=request.seq, estimate=self.pf.estimate(),
                          particles=np.array(self.pf.particles), observation=obs,
-                         tension=tension)
+                         tension=tension, action=action)

@@ -214,6 +214,23 @@ def tip_position(X):
         (X[..., HX] + r * np.cos(X[..., PHI]), X[..., HY] + r * np.sin(X[..., PHI])), axis=-1)
 
 
+def unstretched(points, hinge, tension, stiffness: float):
+    """
+    Map taut tip positions of an elastic strap to the inextensible model's (beyond the paper).
+
+    A strap of axial stiffness EA under tension T reaches ``r (1 + T / EA)`` from the
+    hinge, where eqs. (3) and (6) assume ``r``: each point (..., 2) is scaled about
+    ``hinge`` (2,) by ``EA / (EA + T)`` (``tension`` broadcasts over the points).
+    ``stiffness`` 0 is the paper's inextensible strap: the points come back unchanged.
+    """
+    points = np.asarray(points, dtype=float)
+    if stiffness == 0.0:
+        return points
+    scale = stiffness / (stiffness + np.maximum(np.asarray(tension, dtype=float), 0.0))
+    hinge = np.asarray(hinge, dtype=float)
+    return hinge + (points - hinge) * np.expand_dims(scale, -1)
+
+
 def expected_beta(X):
     """Force angle beta = phi + pi (eq. 5 without noise), wrapped to (-pi, pi]."""
     X = np.asarray(X, dtype=float)

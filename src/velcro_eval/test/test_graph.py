@@ -102,9 +102,10 @@ def test_sim_swap_with_another_arm_publisher(tmp_path):
         # A Python arm on a loaded machine stalls for longer than a real driver: the
         # allowance the demo gives its own Python sim (demo_node.SIM_STALE_TIMEOUT).
         f'velcro_force_loop:\n  ros__parameters:\n    stale_timeout: {SIM_STALE_TIMEOUT}\n'
-        # The strap's stiffness, for the tautness loop's gain schedule (fake_arm.py
-        # simulates the strap this file describes: a soft one).
-        '    strap_ea: 300.0\n')
+        # The strap's stiffness, for the tautness loop's gain schedule and the estimator's
+        # stretch (fake_arm.py simulates the strap this file describes: a soft one).
+        '    strap_ea: 300.0\n'
+        'velcro_estimator:\n  ros__parameters:\n    strap_ea: 300.0\n')
     env = domain_env(2)
     arm = subprocess.Popen([sys.executable, str(HERE / 'fake_arm.py'), '--params', str(params)],
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,

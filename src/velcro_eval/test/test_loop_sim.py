@@ -49,3 +49,18 @@ def test_a_rotation_that_ends_detached_is_not_counted_in_the_tautness():
     result = sim.primitive(turn)
     assert result.detached
     assert (sim.rotation_cycles, sim.rotation_taut) == counted
+
+
+def test_a_soft_strap_is_tracked_through_its_stretch(tmp_path: Path):
+    # EA = 300 N (an elastic strap; nylon webbing is kN): each peel first stretches the
+    # strap by millimetres.  Measured over these 150 actions: hinge 0.23 cm and a final
+    # theta error of 2 deg; with strap_ea 0 (the commanded d, the FK tips) 1.7 cm and 169 deg.
+    soft = tmp_path / 'soft.yaml'
+    soft.write_text('velcro_sim:\n  ros__parameters:\n    strap:\n      stiffness: 300.0\n'
+                    'velcro_force_loop:\n  ros__parameters:\n    strap_ea: 300.0\n'
+                    'velcro_estimator:\n  ros__parameters:\n    strap_ea: 300.0\n'
+                    'velcro_planner:\n  ros__parameters:\n    max_steps: 150\n')
+    out = GraphSim('flat', 0, 0, [str(soft)]).run()
+    assert out['reason'] == 'max_steps' and out['steps'] == 150
+    assert out['hinge_rmse_m'] < 0.01
+    assert out['theta_error_deg'][-1] < 10.0
