@@ -29,7 +29,7 @@ and a peel is predicted with the mapped tip's own move rather than the
 commanded one: a rotation ends at the tautness loop's tension and a peel at the
 peel force, so part of each commanded d only stretches the strap.  On a strap
 of EA = 300 N the commanded d made the filter read that shortfall as the peel
-gain of a wrong theta, until theta was 80-170 deg off (docs/graph_vs_core.md).
+gain of a wrong theta, until theta was over 90 deg off (docs/graph_vs_core.md).
 
 Samples with NaN/Inf, or joint states missing a configured joint, are dropped
 and counted, never used.  A dwell that collects too few samples within
