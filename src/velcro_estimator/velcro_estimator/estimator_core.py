@@ -39,7 +39,7 @@ and counted, never used.  A dwell that collects too few samples within
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import math
 from typing import Deque, Dict, Optional, Sequence
 
@@ -282,9 +282,7 @@ class EstimatorCore:
             path = np.column_stack((unstretched(path[:, :2], hinge, path[:, 2], cfg.strap_ea),
                                     path[:, 2]))
             if request.mode == UPDATE and action.is_peeling and taut and before is not None:
-                move = tip - before
-                action = replace(action, alpha=math.atan2(move[1], move[0]),
-                                 d=float(np.hypot(*move)))
+                action = Action.peel(*beta_and_tension(tip - before))   # its angle and length
         if (cfg.rotation_path_fit and request.mode == UPDATE and not action.is_peeling
                 and taut and before is not None):
             executed, executed_std = executed_rotation(path[:, :2], before, tip, action.dphi,
