@@ -14,7 +14,11 @@ velcro_estimator:
     process_h_per_sqrt_m: 0.005  # hinge offset normal to theta (surface shape) [m/m^0.5]
     process_r_per_sqrt_m: 0.005  # error of the peeled amount [m/m^0.5]
     process_phi_per_sqrt_m: 0.05  # phi noise [rad/m^0.5]
-    process_theta_per_sqrt_m: 1.38  # theta random walk of eq. (7) [rad/m^0.5]
+    process_theta_per_sqrt_m: 0.3  # theta random walk of eq. (7) [rad/m^0.5], between bends
+    # theta jumps on a bend (beyond the paper; 0: eq. 7's Gaussian walk only): per metre of
+    # peel a particle's theta jumps this often, each jump N(0, process_theta_jump_deg^2)
+    process_theta_jump_rate: 10.0
+    process_theta_jump_deg: 25.0
     process_phi_per_rad: 0.005  # phi noise per radian of a rotation
     # a peel turns theta by the theta fit's curvature times dr (beyond the paper)
     theta_curvature_feedforward: true

@@ -20,7 +20,7 @@ velcro_planner:
     guard_explore_baseline: 0.03     # explore instead of a risky peel once r grew this much (m)
     guard_samples: 250               # particles (every k-th) the guard predicts
     # Exploration schedule (beyond the paper): triangulate the hinge by rotations.
-    explore_spacing: 0.05            # explore once r grew this much since the last exploration (m)
+    explore_spacing: 0.07            # explore once r grew this much since the last exploration (m)
     explore_spacing_min: 0.01        # shortest spacing on a bend (m)
     explore_turn_deg: 3.0            # theta turn the track curvature may add between explorations
     explore_until_theta: true        # explore before the first peel and until theta is measured

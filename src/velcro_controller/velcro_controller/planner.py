@@ -41,14 +41,16 @@ until theta is measured (peeling ``blind_step``, doubled each time, in
 between), then whenever the peeled length grew by
 ``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
 most ``explore_turn`` between measurements).  The schedule is most of the
-method's cost above Full-Obs on a flat strap (about 1.1 per exploration, 18 per
-episode); it buys corner robustness under noise, which a sparser one loses
-(measured, not kept: a 10 cm spacing, the curvature shortening gated by twice
-its std, and an exploration after a reorientation leaving z > 0.8 took the flat
-ratio from 1.50 to 1.37 but doubled the corner failures at 3 deg noise, 18 -> 36
-of 400 on seed 79; docs/results.md, "Exploration schedules", sets four
-schedules side by side).  The gate cannot tell a flat strap from a corner: the
-smoother's curvature std is its prior's, 5-13 /m on both.  A peel's end tension
+method's cost above Full-Obs on a flat strap (about 1.1 per exploration, 12 per
+episode at the 7 cm spacing); it buys corner theta and robustness under noise,
+which a sparser one loses.  Measured on seeds 31, 5555 and 8080 (not kept): no
+triangulation before the first peel takes the flat ratio from 1.41 to 1.33 but
+loses 2 % of the arcs at 3 deg noise on their first peels (psi0 up to 160 deg
+is then peeled blind); a 5 cm spacing costs 1.46 on flat for corner theta 7.3
+instead of 7.6 deg; discounting the track curvature by half its std before it
+shortens the spacing lowers the flat ratio by 0.06 and raises corner theta by
+0.6-0.8 deg.  The track cannot tell a flat strap from the start of a corner: its newest
+curvature's std is its prior's.  A peel's end tension
 tells them apart (a run-away peel's rises as 1 / (1 + cos psi)): with the
 evaluation's tension channel and the loop's ``tension_rise``, a 10 cm spacing
 without health-index explorations keeps every corner at 1 and 3 deg noise and
@@ -71,8 +73,8 @@ that follow the estimate's noise.  Without the health-index explorations
 (``explore_on_health``, which add explorations on flat straps for no theta
 gain), corner theta falls from 8.1-8.3 to 7.3 deg per step and the corners at 3
 deg of noise kept rise from 95 to 99 %, for a flat ratio of 1.52 instead of
-1.50 (held-out seeds 4242 and 6060; seed 0 in docs/results.md: 98.3 % at 3
-deg).  On the robot an episode takes about 1.5 times as long.
+1.50 (at a 5 cm spacing; held-out seeds 4242 and 6060).  On the robot an
+episode takes about 1.5 times as long.
 ``PlannerConfig.paper_exact()`` is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
@@ -242,7 +244,7 @@ class PlannerConfig:
                                   'risk [m]', low=0.0, high=1.0)
     explore_on_divergence: bool = param(True, 'explore when the filter reports divergence '
                                         '(beyond the paper)')
-    explore_spacing: float = param(0.05, 'explore once the estimated r grew this much since the '
+    explore_spacing: float = param(0.07, 'explore once the estimated r grew this much since the '
                                    'last exploration (0: off; beyond Algorithm 1; a sparser one '
                                    'loses corners under noise, see the module docstring) [m]',
                                    low=0.0, high=1.0)

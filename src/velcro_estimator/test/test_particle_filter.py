@@ -75,6 +75,12 @@ def test_paper_exact_switches_every_addition_off():
     assert paper.theta_source == 'fit'
     assert paper.theta_fit.decay_length is None and paper.theta_fit.noise_scale == 0.0
     assert not replace(FilterConfig(), peel_force_bound=True).paper_exact().peel_force_bound
+    # The theta jumps become eq. (7)'s Gaussian walk of the same variance per metre.
+    cfg = FilterConfig()
+    assert cfg.process_theta_jump_rate > 0.0 and paper.process_theta_jump_rate == 0.0
+    jumps = cfg.process_theta_jump_rate * cfg.process_theta_jump ** 2
+    assert paper.process_theta_per_sqrt_m ** 2 == pytest.approx(
+        cfg.process_theta_per_sqrt_m ** 2 + jumps)
     # The paper's own parameters are kept.
     assert paper.sigma_beta == FilterConfig().sigma_beta
     assert paper.num_particles == FilterConfig().num_particles
@@ -441,7 +447,8 @@ def test_process_noise_per_length_peeled_is_independent_of_the_step(field):
     # a std proportional to dr, the 5 mm spread would be 1/sqrt(2) = 0.71 of the
     # 1 cm one. 4000 particles: the std's standard error is about 1.1 %.
     off = dict.fromkeys(('process_theta_per_sqrt_m', 'process_h_per_sqrt_m',
-                         'process_r_per_sqrt_m', 'process_phi_per_sqrt_m'), 0.0)
+                         'process_r_per_sqrt_m', 'process_phi_per_sqrt_m',
+                         'process_theta_jump_rate'), 0.0)
     normal = np.array([-math.sin(TILT), math.cos(TILT)])
     spreads = []
     for d, steps in ((0.01, 4), (0.005, 8)):
@@ -458,3 +465,30 @@ def test_process_noise_per_length_peeled_is_independent_of_the_step(field):
             spread = np.std(X[:, [HX, HY]] @ normal)
         spreads.append(spread / math.sqrt(np.mean(X[:, R] - X0[:, R])))
     assert spreads[1] / spreads[0] == pytest.approx(1.0, abs=0.06)
+
+
+def test_theta_jumps_are_rare_sudden_and_per_length_peeled():
+    # Only the jumps move theta (the walk is off): after peeling the same length in
+    # 1 cm or 5 mm steps, the share of particles whose theta moved is
+    # 1 - exp(-rate * length) and their mean square turn is the jump variance times
+    # the mean number of jumps given at least one (a Poisson count). 4000 particles:
+    # the share's standard error is about 0.007, the mean square's about 6 %.
+    rate, jump = 10.0, math.radians(25.0)
+    off = dict.fromkeys(('process_theta_per_sqrt_m', 'process_h_per_sqrt_m',
+                         'process_r_per_sqrt_m', 'process_phi_per_sqrt_m'), 0.0)
+    for d, steps in ((0.01, 4), (0.005, 8)):
+        pf = _filter(4, num_particles=4000, process_theta_jump_rate=rate,
+                     process_theta_jump=jump, theta_curvature_feedforward=False, **off)
+        pf.initialize(tip_position(_truth()), expected_beta(_truth()))
+        X0 = np.tile(_truth(), (4000, 1))
+        pf.set_particles(X0)
+        for _ in range(steps):
+            pf.predict(Action.peel(TILT + math.pi / 4, d))
+        X = pf.particles
+        turn = wrap_angle(X[:, THETA] - TILT)
+        moved = np.abs(turn) > 1e-12
+        expected = rate * np.mean(X[:, R] - X0[:, R])     # mean jumps per particle
+        assert 0.15 < expected < 0.5
+        share = -math.expm1(-expected)
+        assert np.mean(moved) == pytest.approx(share, abs=0.03)
+        assert np.mean(turn[moved] ** 2) == pytest.approx(jump ** 2 * expected / share, rel=0.2)

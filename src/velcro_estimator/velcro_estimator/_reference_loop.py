@@ -4,7 +4,7 @@ Straightforward per-particle Python loop of one filter step (benchmark reference
 
 ``reference_step_loop`` does exactly the math of ``ParticleFilter.predict``
 followed by ``ParticleFilter.update_beta`` (F1) -- the transition of eq. (3)
-or the rotation, the process noise, the eq. (5) log-likelihood, log-sum-exp
+or the rotation, the process noise (with theta's jumps), the eq. (5) log-likelihood, log-sum-exp
 normalization and systematic resampling of the phi column -- one particle at
 a time with the ``math`` module. It consumes the generator in the same order
 as the vectorized filter, so with equal seeds both give the same particles
@@ -42,6 +42,10 @@ def reference_step_loop(particles, action: Action, beta: float, config, rng):
     out = []
     if action.s == PEELING:
         noise = rng.standard_normal((4, n))
+        rate = config.process_theta_jump_rate
+        if rate > 0.0:
+            draw = rng.random(n)
+            jumps = rng.standard_normal(n)
         max_dr = config.max_peel_per_d * action.d
         for i in range(n):
             hx, hy, th, ph, r = X[i]
@@ -55,7 +59,10 @@ def reference_step_loop(particles, action: Action, beta: float, config, rng):
             hx += (ds - dr) * ct - dn * st
             hy += (ds - dr) * st + dn * ct
             r += ds - dr
-            th = wrap_angle(th + config.process_theta_per_sqrt_m * step * noise[2, i])
+            turn = config.process_theta_per_sqrt_m * step * noise[2, i]
+            if rate > 0.0 and draw[i] < -math.expm1(-rate * dr):
+                turn += config.process_theta_jump * jumps[i]
+            th = wrap_angle(th + turn)
             out.append([hx, hy, th, ph, r])
     else:
         noise = rng.standard_normal(n)

@@ -96,6 +96,10 @@ class FilterConfig:
       F2 means (``'fit'``, the paper's auxiliary estimator, ``theta_fit``).
     * ``theta_curvature_feedforward``: a peel turns theta by the curvature
       of the last theta fit times dr.
+    * ``process_theta_jump_rate``: theta's process noise is a compound-Poisson
+      walk (rare jumps of ``process_theta_jump`` on a slow Gaussian walk) instead
+      of eq. (7)'s Gaussian walk; :meth:`paper_exact` uses the Gaussian walk of
+      the same variance per metre.
     * divergence handling (``divergence_log_likelihood``, ``reinit_*``).
     * ``peel_force_bound``: the tension a peel reached bounds its peel angle
       (:meth:`ParticleFilter.update_peel_force`); the paper measures the force
@@ -117,8 +121,15 @@ class FilterConfig:
                                         '[m/m^0.5]', low=0.0)
     process_r_per_sqrt_m: float = param(0.005, 'error of the peeled amount [m/m^0.5]', low=0.0)
     process_phi_per_sqrt_m: float = param(0.05, 'phi noise [rad/m^0.5]', low=0.0)
-    process_theta_per_sqrt_m: float = param(1.38, 'theta random walk of eq. (7) [rad/m^0.5]',
+    process_theta_per_sqrt_m: float = param(0.3, 'theta random walk of eq. (7) '
+                                            '[rad/m^0.5]; with jumps, the walk between bends',
                                             low=0.0)
+    process_theta_jump_rate: float = param(10.0, "bends per metre of peel: a particle's theta "
+                                           'jumps with probability 1 - exp(-rate dr) (beyond '
+                                           'the paper; 0: the Gaussian walk only) [1/m]',
+                                           low=0.0, high=1000.0)
+    process_theta_jump: float = param(math.radians(25.0), 'std of such a jump of theta',
+                                      low=0.0, high=math.pi, deg=True)
     process_phi_per_rad: float = param(0.005, 'phi noise per radian of a rotation', low=0.0)
     theta_curvature_feedforward: bool = param(True, "a peel turns theta by the theta fit's "
                                               'curvature times dr (beyond the paper)')
@@ -202,7 +213,8 @@ class FilterConfig:
             if not real(name) > 0.0:
                 fail(name, '> 0')
         for name in ('process_h_per_sqrt_m', 'process_r_per_sqrt_m', 'process_phi_per_sqrt_m',
-                     'process_theta_per_sqrt_m', 'process_phi_per_rad', 'prior_r_std',
+                     'process_theta_per_sqrt_m', 'process_theta_jump_rate', 'process_theta_jump',
+                     'process_phi_per_rad', 'prior_r_std',
                      'roughening_k', 'roughening_min_std', 'rotation_sigma_dphi'):
             if not real(name) >= 0.0:
                 fail(name, '>= 0')
@@ -236,8 +248,15 @@ class FilterConfig:
         return self.theta_fit
 
     def paper_exact(self) -> 'FilterConfig':
-        """Return this config with every addition beyond the paper switched off."""
+        """
+        Return this config with every addition beyond the paper switched off.
+
+        The theta jumps become the paper's Gaussian walk of the same variance per metre.
+        """
+        walk = math.sqrt(self.process_theta_per_sqrt_m ** 2
+                         + self.process_theta_jump_rate * self.process_theta_jump ** 2)
         return replace(self, decomposition='paper', rotation_update=False, theta_source='fit',
+                       process_theta_per_sqrt_m=walk, process_theta_jump_rate=0.0,
                        theta_curvature_feedforward=False, peel_force_bound=False,
                        theta_fit=replace(self.theta_fit, decay_length=0.0, noise_scale=0.0),
                        theta_fit_max_sigma=math.pi)
@@ -687,6 +706,12 @@ class ParticleFilter:
         out[:, HY] = X[:, HY] + ds * sth + dn * cth
         out[:, R] = r + ds
         theta = (cfg.process_theta_per_sqrt_m * step) * noise[2]
+        if cfg.process_theta_jump_rate > 0.0:
+            # Bends are rare and sudden: a compound-Poisson walk keeps the particles
+            # of a straight strap together (a Gaussian walk of the same variance
+            # spreads all of them) while some always follow a bend.
+            jump = self.rng.random(n) < -np.expm1(-cfg.process_theta_jump_rate * dr)
+            theta += np.where(jump, cfg.process_theta_jump * self.rng.standard_normal(n), 0.0)
         theta += th
         fit = self._last_fit
         if cfg.theta_curvature_feedforward and fit is not None and fit.curvature:

@@ -65,6 +65,9 @@ ABLATION = (
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
     ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
     ('no curvature feed-forward', {}, {'theta_curvature_feedforward': False}),
+    ("no theta jumps (eq. 7's Gaussian walk of the same variance per metre)", {},
+     {'process_theta_jump_rate': 0.0,
+      'process_theta_per_sqrt_m': FilterConfig().paper_exact().process_theta_per_sqrt_m}),
     ('with the look-ahead guard (off in the shipped configuration)', {'guard_enabled': True},
      {}),
     ('no convex margin (phi - theta = 90 deg)', {'convex_margin_deg': 0.0}, {}),
@@ -78,13 +81,15 @@ TENSION_SCHEDULE = ('sparser schedule (explore_spacing 10 cm)', {'explore_spacin
 #: Exploration schedules of the direction-only method (planner changes to the shipped one):
 #: the flat-strap E is mostly explorations, and corners under noise need them.
 SCHEDULES = (
-    ('shipped: +30 deg every 5 cm, 5 mm peels', {}),
+    ('shipped: +30 deg every 7 cm, 5 mm peels', {}),
+    ('+30 deg every 5 cm, 5 mm peels (shipped before the theta jumps)', {'explore_spacing': 0.05}),
+    ('every 7 cm without the initial triangulation', {'explore_until_theta': False}),
     ('before: +30 deg every 5 cm, health-index explorations, 1 cm peels',
-     {'step_length': 0.01, 'explore_on_health': True}),
+     {'step_length': 0.01, 'explore_on_health': True, 'explore_spacing': 0.05}),
     ('+20 deg every 4.5 cm, 1 cm peels',
      {'explore_dphi_deg': 20.0, 'explore_spacing': 0.045, 'step_length': 0.01}),
     ('+30 deg every 10 cm, 5 mm peels', TENSION_SCHEDULE[1]),
-    ('+45 deg every 5 cm, 5 mm peels', {'explore_dphi_deg': 45.0}),
+    ('+45 deg every 5 cm, 5 mm peels', {'explore_dphi_deg': 45.0, 'explore_spacing': 0.05}),
 )
 SCHEDULE_NOISE = 3.0
 
@@ -362,15 +367,18 @@ def build_markdown(doc: dict) -> str:
         'rotation geometry (tips before and after a rotation pin the hinge and r), the '
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
-        'then explore every 5 cm or sooner on a curved track, +30 deg: toward steep peel '
-        'angles, with blind probes of 5 and 10 mm before theta is measured) and the convex '
+        'then explore every 7 cm or sooner on a curved track, +30 deg: toward steep peel '
+        'angles, with blind probes of 5 mm before theta is measured) and the convex '
         'margin (peel at phi - theta = 80 deg, a margin from the run-away peel of a convex '
-        'bend); the look-ahead guard is off (since the probes it changes no outcome); '
+        "bend); theta's process noise is a slow walk with rare jumps (25 deg, 10 per metre) "
+        'instead of a Gaussian walk; the look-ahead guard is off (since the probes it '
+        'changes no outcome); '
         "the filter's sigma_1 is the simulated beta noise (a sensor's specification). "
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
         'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8), 5150 and 9090 '
-        "(the exploration angle) and 421-425 (the blind probe's length); this report uses "
+        "(the exploration angle), 421-425 (the blind probe's length) and 31 (the theta "
+        'jumps and the 7 cm spacing); this report uses '
         'others, but its arc result for +20 deg (ablation below) was seen before +30 deg was '
         'kept.',
         '',
@@ -465,7 +473,8 @@ def today_configs(planner, filter_params: Dict[str, Any]):
     old = replace(paper_planner, guard_enabled=True, explore_on_divergence=True)
     fcfg = FilterConfig.from_mapping(filter_params)
     fcfg = replace(fcfg, decomposition='paper', rotation_update=False, theta_source='fit',
-                   process_theta_per_sqrt_m=0.55, rotation_sigma_tip=0.001)
+                   process_theta_per_sqrt_m=0.55, process_theta_jump_rate=0.0,
+                   rotation_sigma_tip=0.001)
     return old, params_mod.to_params(fcfg)
 
 
