@@ -440,25 +440,33 @@ def test_sigma_beta_is_the_configured_sensor_noise():
     assert pf.sigma_beta == pytest.approx(math.radians(3.0))
 
 
+#: Process noise off, to switch one part of it on at a time.
+NO_PROCESS_NOISE = dict.fromkeys(('process_theta_per_sqrt_m', 'process_h_per_sqrt_m',
+                                  'process_r_per_sqrt_m', 'process_phi_per_sqrt_m',
+                                  'process_theta_jump_rate'), 0.0)
+
+
+def _peel_4000_copies_of_the_truth(seed, d, steps, **cfg):
+    """Return the 4000 particles before and after ``steps`` peels of ``d`` from the truth."""
+    pf = _filter(seed, num_particles=4000, **{**NO_PROCESS_NOISE, **cfg})
+    pf.initialize(tip_position(_truth()), expected_beta(_truth()))
+    X0 = np.tile(_truth(), (4000, 1))
+    pf.set_particles(X0)
+    for _ in range(steps):
+        pf.predict(Action.peel(TILT + math.pi / 4, d))
+    return X0, pf.particles
+
+
 @pytest.mark.parametrize('field', ['process_theta_per_sqrt_m', 'process_h_per_sqrt_m'])
 def test_process_noise_per_length_peeled_is_independent_of_the_step(field):
     # Peeling the same length in 1 cm or in 5 mm steps spreads theta (or the
     # hinge normal to the surface) alike: a random walk per length peeled. With
     # a std proportional to dr, the 5 mm spread would be 1/sqrt(2) = 0.71 of the
     # 1 cm one. 4000 particles: the std's standard error is about 1.1 %.
-    off = dict.fromkeys(('process_theta_per_sqrt_m', 'process_h_per_sqrt_m',
-                         'process_r_per_sqrt_m', 'process_phi_per_sqrt_m',
-                         'process_theta_jump_rate'), 0.0)
     normal = np.array([-math.sin(TILT), math.cos(TILT)])
     spreads = []
     for d, steps in ((0.01, 4), (0.005, 8)):
-        pf = _filter(3, num_particles=4000, **{**off, field: 0.5})
-        pf.initialize(tip_position(_truth()), expected_beta(_truth()))
-        X0 = np.tile(_truth(), (4000, 1))
-        pf.set_particles(X0)
-        for _ in range(steps):
-            pf.predict(Action.peel(TILT + math.pi / 4, d))
-        X = pf.particles
+        X0, X = _peel_4000_copies_of_the_truth(3, d, steps, **{field: 0.5})
         if field == 'process_theta_per_sqrt_m':
             spread = np.std(wrap_angle(X[:, THETA] - TILT))
         else:
@@ -474,17 +482,9 @@ def test_theta_jumps_are_rare_sudden_and_per_length_peeled():
     # the mean number of jumps given at least one (a Poisson count). 4000 particles:
     # the share's standard error is about 0.007, the mean square's about 6 %.
     rate, jump = 10.0, math.radians(25.0)
-    off = dict.fromkeys(('process_theta_per_sqrt_m', 'process_h_per_sqrt_m',
-                         'process_r_per_sqrt_m', 'process_phi_per_sqrt_m'), 0.0)
     for d, steps in ((0.01, 4), (0.005, 8)):
-        pf = _filter(4, num_particles=4000, process_theta_jump_rate=rate,
-                     process_theta_jump=jump, theta_curvature_feedforward=False, **off)
-        pf.initialize(tip_position(_truth()), expected_beta(_truth()))
-        X0 = np.tile(_truth(), (4000, 1))
-        pf.set_particles(X0)
-        for _ in range(steps):
-            pf.predict(Action.peel(TILT + math.pi / 4, d))
-        X = pf.particles
+        X0, X = _peel_4000_copies_of_the_truth(4, d, steps, process_theta_jump_rate=rate,
+                                               process_theta_jump=jump)
         turn = wrap_angle(X[:, THETA] - TILT)
         moved = np.abs(turn) > 1e-12
         expected = rate * np.mean(X[:, R] - X0[:, R])     # mean jumps per particle
