@@ -54,7 +54,7 @@ curvature's std is its prior's.  A peel's end tension
 tells them apart (a run-away peel's rises as 1 / (1 + cos psi)): with the
 evaluation's tension channel and the loop's ``tension_rise``, a 10 cm spacing
 without health-index explorations keeps every corner at 1 and 3 deg noise and
-costs 1.34 x Full-Obs on flat (docs/results.md, seed 0).  Cheaper
+costs 1.37 x Full-Obs on flat (docs/results.md, seed 0).  Cheaper
 explorations lose arcs when rotations turn about the estimated hinge (also
 measured, not kept; docs/graph_vs_core.md): +20 deg out and back, or 20 deg to
 the other side of the target with no turn back.
