@@ -53,8 +53,8 @@ def test_a_rotation_that_ends_detached_is_not_counted_in_the_tautness():
 
 def test_a_soft_strap_is_tracked_through_its_stretch(tmp_path: Path):
     # EA = 300 N (an elastic strap; nylon webbing is kN): each peel first stretches the
-    # strap by millimetres.  Measured over these 150 actions: hinge 0.23 cm and a final
-    # theta error of 2 deg; with strap_ea 0 (the commanded d, the FK tips) 1.7 cm and 169 deg.
+    # strap by millimetres.  Measured over these 150 actions: hinge 0.17 cm and a final
+    # theta error of 4 deg; with strap_ea 0 (the commanded d, the FK tips) 1.8 cm and 121 deg.
     soft = tmp_path / 'soft.yaml'
     soft.write_text('velcro_sim:\n  ros__parameters:\n    strap:\n      stiffness: 300.0\n'
                     'velcro_force_loop:\n  ros__parameters:\n    strap_ea: 300.0\n'
