@@ -6,12 +6,14 @@ import pathlib
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from velcro_estimator.strap_model import wrap_angle
 from velcro_sim import generators as gen
 from velcro_sim.scenarios import load_scenarios, Scenario
-from velcro_sim.strap_sim import HX, HY, Motion, PHI, R, SimConfig, StrapSim, THETA
-from velcro_sim.surface import ArcSegment, LineSegment
+from velcro_sim.strap_sim import (hinge_root, HX, HY, Motion, PHI, R, ROOT_XTOL, SimConfig,
+                                  StrapSim, THETA)
+from velcro_sim.surface import ArcSegment, LineSegment, Surface
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 EXACT = 1e-9          # m / rad: the exactness the brief asks for
@@ -296,3 +298,33 @@ def test_convex_arc_hinge_on_circle():
         _right_angle_step(sim, 0.03)
         assert np.linalg.norm(sim.hinge - np.array([0.0, -0.3])) == pytest.approx(0.3, abs=1e-12)
         assert abs(np.linalg.norm(sim.tip - sim.hinge) - sim.hinge_s) < EXACT
+
+
+def test_hinge_root_matches_brentq_on_a_bend_also_when_newton_leaves_the_bracket():
+    # A line, a 90 deg bend of radius 4 cm, a line: tips around the bend, from near the
+    # current hinge (Newton's case) to folded back along the strap (g' ~ 0 at the start:
+    # bisection). 300 tips, seed 3; the root agrees with brentq's to 1e-12 m.
+    surface = Surface((LineSegment(0.2), ArcSegment(0.04, math.pi / 2), LineSegment(0.3)))
+    length = surface.length
+    rng = np.random.default_rng(3)
+    bisections = 0
+    for _ in range(300):
+        low = rng.uniform(0.01, 0.35)
+        x, y, theta = surface.pose(low)
+        ang = theta + math.pi + rng.uniform(-1.0, 1.0) * math.pi
+        tip = (x + (low + rng.uniform(1e-4, 0.05)) * math.cos(ang),
+               y + (low + rng.uniform(1e-4, 0.05)) * math.sin(ang))
+
+        def g(s):
+            px, py, _ = surface.pose(s)
+            return math.hypot(tip[0] - px, tip[1] - py) - s
+        if not g(low) > 0.0 > g(length):
+            continue
+        s, pose = hinge_root(surface.pose, tip, low, (x, y, theta), length)
+        assert s == pytest.approx(brentq(g, low, length, xtol=ROOT_XTOL), abs=1e-12)
+        assert pose == pytest.approx(surface.pose(s), abs=1e-15)
+        assert abs(g(s)) < 1e-12
+        slope = -((tip[0] - x) * math.cos(theta) + (tip[1] - y) * math.sin(theta)) \
+            / math.hypot(tip[0] - x, tip[1] - y) - 1.0
+        bisections += not low < low - g(low) / slope < length if slope < 0.0 else 1
+    assert bisections >= 5

@@ -17,8 +17,8 @@ a caller can integrate |dφ| along ``Motion.path`` without 2π jumps;
 A tip motion moves E; the new hinge is the solution of |E - C(s)| = s for
 s in [s_h, L]. g(s) = |E - C(s)| - s is non-increasing (C is 1-Lipschitz), so:
 g(s_h) <= 0 means no peeling (taut if = 0, slack if < 0); g(L) >= 0 means the
-whole strap comes off; otherwise the root is found with ``scipy.optimize
-.brentq``. This is the exact counterpart, on the true curve, of the paper's
+whole strap comes off; otherwise the root is found by safeguarded Newton
+(``hinge_root``). This is the exact counterpart, on the true curve, of the paper's
 local constraint eq. (3); it does not use the estimator's model. Peeling is
 irreversible: s_h never decreases.
 
@@ -48,8 +48,9 @@ from velcro_sim.scenarios import Scenario
 HX, HY, THETA, PHI, R = range(5)
 
 SLACK_TOLERANCE = 1e-9        # m: |E - H| < r - SLACK_TOLERANCE is slack
-ROOT_XTOL = 1e-14             # m: absolute tolerance of the hinge root (brentq)
+ROOT_XTOL = 1e-14             # m: absolute tolerance of the hinge and detach roots
 _ROOT_RTOL = 4.0 * np.finfo(float).eps
+_MAX_ROOT_ITERATIONS = 200   # bisection alone halves [s_h, L] to ROOT_XTOL in ~50
 
 
 def _finite(value, name: str) -> float:
@@ -82,6 +83,44 @@ def first_root(func: Callable[[float], float], low: float, high: float,
         low = candidate
         step *= 4.0
     return brentq(func, low, high, xtol=ROOT_XTOL, rtol=_ROOT_RTOL)
+
+
+def hinge_root(pose: Callable[[float], Tuple[float, float, float]], tip: Tuple[float, float],
+               low: float, pose_low: Tuple[float, float, float], high: float):
+    """
+    Return the hinge s in (low, high) with |E - C(s)| = s, and the pose (x, y, θ) there.
+
+    Requires g(low) > 0 > g(high) for g(s) = |E - C(s)| - s; ``pose_low`` is
+    pose(low). Safeguarded Newton from ``low``: g' = -(E - C)·C'/|E - C| - 1 lies in
+    [-2, 0] (C is unit-speed), so g is monotone and a step that would leave the
+    bracket bisects it instead. Converges quadratically from the previous sub-step's
+    hinge; stops when the step is below ``ROOT_XTOL`` + 4 eps s (brentq's test).
+    """
+    ex, ey = tip
+    s = low
+    x, y, theta = pose_low
+    for _ in range(_MAX_ROOT_ITERATIONS):
+        dx, dy = ex - x, ey - y
+        dist = math.hypot(dx, dy)
+        g = dist - s
+        if g > 0.0:
+            low = s
+        elif g < 0.0:
+            high = s
+        else:
+            break
+        slope = -(dx * math.cos(theta) + dy * math.sin(theta)) / dist - 1.0
+        nxt = s - g / slope if slope < 0.0 else high
+        if not low < nxt < high:
+            nxt = 0.5 * (low + high)
+        done = abs(nxt - s) <= ROOT_XTOL + _ROOT_RTOL * abs(nxt)
+        s = nxt
+        x, y, theta = pose(s)
+        if done:
+            break
+    else:
+        raise RuntimeError(f'hinge_root: no convergence in [{low!r}, {high!r}]')
+    return s, (x, y, theta)
 
 
 @dataclass(frozen=True)
@@ -310,20 +349,21 @@ class StrapSim(SurfaceStrap):
         tips[0] = self._tip
         # The surface pose (x, y, θ) at the hinge, evaluated again only when the hinge moves.
         hinge = self._surface.pose(self._s)
+        end_x, end_y, _ = self._surface.pose(self._length)
         for k in range(1, count + 1):
             if not self._finished:
                 t = d * k / count
                 tip = (ex0 + t * ux, ey0 + t * uy)
-                g = self._gap_function(tip)
-                g_hinge = g(self._s)
+                g_hinge = math.hypot(tip[0] - hinge[0], tip[1] - hinge[1]) - self._s
                 if g_hinge > 0.0:
-                    if g(self._length) >= 0.0:
+                    if math.hypot(tip[0] - end_x, tip[1] - end_y) >= self._length:
                         tip = self._detach_point(ex0, ey0, ux, uy, d * (k - 1) / count, t)
                         self._s = self._length
                         self._finished = True
+                        hinge = self._surface.pose(self._s)
                     else:
-                        self._s = max(self._s, self._solve_hinge(g, g_hinge, hinge[2]))
-                    hinge = self._surface.pose(self._s)
+                        self._s, hinge = hinge_root(self._surface.pose, tip, self._s, hinge,
+                                                    self._length)
                 self._tip = tip
                 self._update_phi(hinge)
             path[k] = self._state_at(hinge)
@@ -398,22 +438,6 @@ class StrapSim(SurfaceStrap):
         return Observation(tip=tip, force=force, beta=beta, taut=True)
 
     # --- internals -------------------------------------------------------------------------
-
-    def _gap_function(self, tip) -> Callable[[float], float]:
-        """Return the function g(s) = |E - C(s)| - s for the tip E."""
-        pose = self._surface.pose
-        ex, ey = tip
-
-        def g(s: float) -> float:
-            x, y, _ = pose(s)
-            return math.hypot(ex - x, ey - y) - s
-        return g
-
-    def _solve_hinge(self, g: Callable[[float], float], g_low: float, theta: float) -> float:
-        """Return the root of ``g`` in [s_h, L], given g_low = g(s_h) > 0 > g(L) and θ at s_h."""
-        # Near the root g' = -(1 + cos(φ - θ)): a first bracket, widened until it holds.
-        slope = max(1.0 + math.cos(self._phi - theta), 1e-3)
-        return first_root(g, self._s, self._length, 2.0 * g_low / slope + 1e-9)
 
     def _detach_point(self, ex0: float, ey0: float, ux: float, uy: float,
                       t_low: float, t_high: float):
