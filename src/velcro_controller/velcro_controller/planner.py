@@ -54,7 +54,12 @@ curvature's std is its prior's.  A peel's end tension
 tells them apart (a run-away peel's rises as 1 / (1 + cos psi)): with the
 evaluation's tension channel and the loop's ``tension_rise``, a 10 cm spacing
 without health-index explorations keeps every corner at 1 and 3 deg noise and
-costs 1.37 x Full-Obs on flat (docs/results.md, seed 0).  Cheaper
+costs 1.37 x Full-Obs on flat (docs/results.md, seed 0).  With the
+direction only, two more schedules were measured and not kept (seed 31): exploring
+when the filter's mean theta turned by 9 deg since the last exploration, instead of
+on the track's curvature, costs 1.39 on flat for corner theta 7.5 deg (12 deg: 1.36
+for 8.1), but keeps 95.8 % of 400 corners at 3 deg noise instead of 98 %; and two
+blind cycles instead of three cost 1.38 on flat for 96.2 % of those corners.  Cheaper
 explorations lose arcs when rotations turn about the estimated hinge (also
 measured, not kept; docs/graph_vs_core.md): +20 deg out and back, or 20 deg to
 the other side of the target with no turn back.
