@@ -6,6 +6,8 @@ velcro_planner:
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1), less half the convex margin
     explore_dphi_deg: 30.0           # delta phi of the exploratory action (Algorithm 1: -45; + turns toward steep peel angles)
     reorient_tolerance_deg: 0.5      # reorient when phi - theta is off its target by more than this
+    reorient_gain: 0.5               # turn this fraction of a smaller correction: between explorations theta moves mostly by noise
+    reorient_full_deg: 10.0          # corrections this large are turned in full (the turn back from an exploration, a new theta)
     convex_margin_deg: 10.0          # target phi - theta = 90 deg - this (beyond the paper): a margin from the run-away peel of a convex bend
     full_obs_tolerance: 1.0e-9       # the same for the Full-Obs baseline (rad)
     forbidden_margin_deg: 5.0        # forbidden zone: phi - theta < 5 deg or > 175 deg

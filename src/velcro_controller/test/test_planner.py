@@ -261,6 +261,9 @@ def test_full_obs_reorients_exactly_then_peels_on_the_bisector():
     ({'guard_enabled': 'yes'}, 'guard_enabled'),
     ({'forbidden_margin_deg': 50.0}, 'forbidden_margin_deg'),
     ({'blind_step': 0.02}, 'blind_step'),
+    ({'reorient_gain': 0.0}, 'reorient_gain'),
+    ({'reorient_gain': 1.5}, 'reorient_gain'),
+    ({'reorient_full': float('nan')}, 'reorient_full'),
 ])
 def test_config_validation(kwargs, field):
     with pytest.raises((ValueError, TypeError), match=field):
@@ -322,6 +325,27 @@ def test_paper_exact_is_algorithm1():
     assert cfg.explore_spacing == 0.0
     assert cfg.explore_dphi == pytest.approx(-math.pi / 4)
     assert cfg.convex_margin == 0.0
+    assert cfg.reorient_gain == 1.0
+
+
+@pytest.mark.parametrize('off_deg, turned_deg', [
+    (4.0, 2.0),      # under reorient_full: half the correction
+    (-6.0, -3.0),
+    (0.4, None),     # within the tolerance: no reorientation
+    (12.0, 12.0),    # a large correction (a turn back, a new theta) in full
+    (-30.0, -30.0),
+])
+def test_small_reorientations_turn_a_fraction_of_the_correction(off_deg, turned_deg):
+    cfg = replace(ALG1, reorient_gain=0.5, reorient_full=math.radians(10.0),
+                  reorient_tolerance=math.radians(0.5))
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    theta = 0.2
+    step = planner.next_step(est(theta, theta + math.pi / 2 - math.radians(off_deg)))
+    if turned_deg is None:
+        assert step.phase == 'peel'
+    else:
+        assert step.phase == 'reorient'
+        assert step.action.dphi == pytest.approx(math.radians(turned_deg))
 
 
 @dataclass

@@ -80,6 +80,18 @@ gain), corner theta falls from 8.1-8.3 to 7.3 deg per step and the corners at 3
 deg of noise kept rise from 95 to 99 %, for a flat ratio of 1.52 instead of
 1.50 (at a 5 cm spacing; held-out seeds 4242 and 6060).  On the robot an
 episode takes about 1.5 times as long.
+A reorientation (beyond the paper) turns ``reorient_gain`` (half) of a
+correction smaller than ``reorient_full`` (10 deg), and a larger one (the turn
+back from an exploration, a new theta measurement) in full.  Between
+explorations nothing measures theta well, so the filter's mean theta wanders
+by a few degrees on a straight strap, and full corrections chased that noise:
+4.6 of a flat strap's E against 2.5 with half ones (seed 777).  On seeds 0, 41
+and 42 the ratios fell from 1.41 / 1.47 / 1.52 (flat / arc / corner) to 1.36 /
+1.44 / 1.49 at the same corner theta, for 1 % of the corners at 3 deg of noise
+(97.3 against 98.4 % of 2000, seeds 34 and 35); a gain of 0.25 kept 95.5 %.
+Blind-start explorations of 20 deg instead of 30 then reached a flat ratio of
+1.33-1.35, but lost 2.3 % of the arcs when rotations turn about the estimated
+hinge (300 arcs, seed 6), and were not kept.
 ``PlannerConfig.paper_exact()`` is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
@@ -183,6 +195,8 @@ class PlannerConfig:
         reorient_tolerance: |phi - theta - (pi/2 - convex_margin)| above which
             the heuristic reorients (Algorithm 1's "phi - theta != pi/2" with
             estimates).
+        reorient_gain: the fraction of a correction under ``reorient_full``
+            a reorientation turns (Algorithm 1: 1).
         convex_margin: how far below pi/2 the heuristic keeps phi - theta
             (the module docstring says why).
         full_obs_tolerance: the same threshold for the Full-Obs baseline.
@@ -224,6 +238,12 @@ class PlannerConfig:
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when phi - theta is off its '
                                       'target (90 deg - convex_margin) by more than this',
                                       deg=True)
+    reorient_gain: float = param(0.5, 'fraction of a small correction a reorientation turns: '
+                                 "between explorations the filter's theta moves mostly by "
+                                 'noise (Algorithm 1: 1)', low=0.0, high=1.0)
+    reorient_full: float = param(math.radians(10.0), 'corrections at least this large are '
+                                 'turned in full (the turn back from an exploration, a new '
+                                 'theta measurement)', deg=True)
     convex_margin: float = param(math.radians(10.0), 'peel at phi - theta = 90 deg minus this, '
                                  'a margin from the run-away peel a convex bend turns the '
                                  'strap into (beyond the paper; 0: Algorithm 1)', deg=True)
@@ -279,6 +299,8 @@ class PlannerConfig:
         if self.explore_dphi == 0.0:
             raise ValueError('PlannerConfig.explore_dphi must be non-zero')
         _check_range('reorient_tolerance', self.reorient_tolerance, 0.0, math.pi / 4.0)
+        _check_range('reorient_gain', self.reorient_gain, 0.0, 1.0, low_open=True)
+        _check_range('reorient_full', self.reorient_full, 0.0, math.pi)
         _check_range('convex_margin', self.convex_margin, 0.0, math.pi / 4.0, high_open=True)
         if self.convex_margin / 2.0 >= self.peel_offset:
             raise ValueError('PlannerConfig: convex_margin / 2 must be below peel_offset')
@@ -315,7 +337,7 @@ class PlannerConfig:
         return replace(self, step_length=ALGORITHM1_STEP,
                        guard_min_step=min(self.guard_min_step, ALGORITHM1_STEP),
                        blind_step=min(self.blind_step, ALGORITHM1_STEP),
-                       explore_dphi=-math.pi / 4.0, guard_enabled=False,
+                       explore_dphi=-math.pi / 4.0, reorient_gain=1.0, guard_enabled=False,
                        explore_on_divergence=False, explore_spacing=0.0,
                        explore_until_theta=False, explore_on_health=True, convex_margin=0.0)
 
@@ -498,6 +520,8 @@ class HeuristicPlanner:
             self._phase = PEEL
             dpsi = float(wrap_angle(HALF_PI - cfg.convex_margin - (mean[PHI] - mean[THETA])))
             if abs(dpsi) > cfg.reorient_tolerance:
+                if abs(dpsi) < cfg.reorient_full:
+                    dpsi *= cfg.reorient_gain
                 return PlannedStep(Action(0.0, 0.0, 1, dpsi), (F1, F2), False, REORIENT)
         # Peel phase.
         step = self._peel(mean, particles, weights)

@@ -71,6 +71,7 @@ ABLATION = (
     ('with the look-ahead guard (off in the shipped configuration)', {'guard_enabled': True},
      {}),
     ('no convex margin (phi - theta = 90 deg)', {'convex_margin_deg': 0.0}, {}),
+    ("reorientations in full (Algorithm 1's correction)", {'reorient_gain': 1.0}, {}),
     ("peels of 1 cm (Algorithm 1's d)", {'step_length': 0.01}, {}),
     ("Algorithm 1's health-index explorations", {'explore_on_health': True}, {}),
 )
