@@ -197,6 +197,8 @@ class PlannerConfig:
             estimates).
         reorient_gain: the fraction of a correction under ``reorient_full``
             a reorientation turns (Algorithm 1: 1).
+        reorient_full: the correction from which a reorientation turns it
+            in full (the turn back from an exploration, a new theta).
         convex_margin: how far below pi/2 the heuristic keeps phi - theta
             (the module docstring says why).
         full_obs_tolerance: the same threshold for the Full-Obs baseline.
