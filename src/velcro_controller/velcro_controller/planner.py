@@ -90,8 +90,8 @@ and 42 the ratios fell from 1.41 / 1.47 / 1.52 (flat / arc / corner) to 1.36 /
 1.44 / 1.49 at the same corner theta, for 1 % of the corners at 3 deg of noise
 (97.3 against 98.4 % of 2000, seeds 34 and 35); a gain of 0.25 kept 95.5 %.
 Blind-start explorations of 20 deg instead of 30 then reached a flat ratio of
-1.33-1.35, but lost 2.3 % of the arcs when rotations turn about the estimated
-hinge (300 arcs, seed 6), and were not kept.
+1.34-1.35 (seeds 0, 31, 41, 42), but lost 2.3 % of the arcs when rotations
+turn about the estimated hinge (300 arcs, seed 6), and were not kept.
 ``PlannerConfig.paper_exact()`` is Algorithm 1 exactly as written.
 
 All angles are radians and lengths metres (REP 103).  The module never imports
