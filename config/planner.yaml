@@ -4,7 +4,8 @@ velcro_planner:
   ros__parameters:
     step_length: 0.005               # d of the peeling action (Algorithm 1: 1 cm); 5 mm halves how far phi - theta strays on a bend
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1), less half the convex margin
-    explore_dphi_deg: 30.0           # delta phi of the exploratory action (Algorithm 1: -45; + turns toward steep peel angles)
+    explore_dphi_deg: 30.0           # delta phi of the blind start's explorations (Algorithm 1: -45; + turns toward steep peel angles)
+    explore_dphi_measured_deg: 20.0  # delta phi once theta is measured: the hinge is known, 20 deg re-triangulates it for 2/3 of the cost
     reorient_tolerance_deg: 0.5      # reorient when phi - theta is off its target by more than this
     reorient_gain: 0.5               # turn this fraction of a smaller correction: between explorations theta moves mostly by noise
     reorient_full_deg: 10.0          # corrections this large are turned in full (the turn back from an exploration, a new theta)
@@ -25,6 +26,7 @@ velcro_planner:
     explore_spacing: 0.07            # explore once r grew this much since the last exploration (m)
     explore_spacing_min: 0.01        # shortest spacing on a bend (m)
     explore_turn_deg: 3.0            # theta turn the track curvature may add between explorations
+    explore_drift_deg: 10.0          # explore once the filter's theta drifted this much since exploring: a bend the track has not seen
     explore_until_theta: true        # explore before the first peel and until theta is measured
     blind_step: 0.005                # first peel while theta is unmeasured (m), doubled each time, unguarded
     explore_on_health: false         # Algorithm 1's exploration with probability z (adds flat explorations for no theta gain)

@@ -264,6 +264,10 @@ def test_full_obs_reorients_exactly_then_peels_on_the_bisector():
     ({'reorient_gain': 0.0}, 'reorient_gain'),
     ({'reorient_gain': 1.5}, 'reorient_gain'),
     ({'reorient_full': float('nan')}, 'reorient_full'),
+    ({'explore_dphi_measured': 0.0}, 'explore_dphi_measured'),
+    ({'explore_dphi_measured': 2.0}, 'explore_dphi_measured'),
+    ({'explore_drift': -0.1}, 'explore_drift'),
+    ({'explore_drift': float('nan')}, 'explore_drift'),
 ])
 def test_config_validation(kwargs, field):
     with pytest.raises((ValueError, TypeError), match=field):
@@ -326,6 +330,8 @@ def test_paper_exact_is_algorithm1():
     assert cfg.explore_dphi == pytest.approx(-math.pi / 4)
     assert cfg.convex_margin == 0.0
     assert cfg.reorient_gain == 1.0
+    assert cfg.explore_dphi_measured == pytest.approx(-math.pi / 4)
+    assert cfg.explore_drift == 0.0
 
 
 @pytest.mark.parametrize('off_deg, turned_deg', [
@@ -422,3 +428,59 @@ def test_shipped_planner_yaml_equals_the_defaults():
     assert load_planner_yaml(path) == PlannerConfig()
     for spec in params.specs(PlannerConfig):
         assert spec.doc and not spec.doc.startswith('PlannerConfig.'), spec.name
+
+
+def test_explorations_turn_explore_dphi_blind_and_explore_dphi_measured_once_theta_is_measured():
+    cfg = replace(ALG1, explore_until_theta=True, explore_spacing=0.05,
+                  explore_dphi=math.radians(30.0), explore_dphi_measured=math.radians(20.0))
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    blind = est(0.0, math.pi / 2)
+    blind.theta_fit = None
+    first = planner.next_step(blind)
+    assert first.phase == 'explore' and first.action.dphi == pytest.approx(math.radians(30.0))
+    # The blind turn back undoes the blind turn.
+    assert planner.next_step(blind).action.dphi == pytest.approx(-math.radians(30.0))
+    # theta measured: the spacing's exploration after 6 cm of peel turns 20 deg.
+    e = est(0.0, math.pi / 2, r=0.26)
+    e.theta_fit = FitStub(0.0)
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    planner.next_step(e)
+    e.mean[4] = 0.32
+    step = planner.next_step(e)
+    assert step.phase == 'explore' and step.action.dphi == pytest.approx(math.radians(20.0))
+
+
+def _peels(planner, thetas, fit=FitStub(0.0)):
+    """Peel at each theta of ``thetas`` (aligned, r unchanged); return the decisions after them."""
+    phases = []
+    for theta in thetas:
+        e = est(theta, theta + math.pi / 2)
+        e.theta_fit = fit
+        phases.append(planner.next_step(e).phase)
+    return phases
+
+
+@pytest.mark.parametrize('drift_deg, explores', [(9.0, False), (11.0, True), (-11.0, True)])
+def test_a_theta_drift_since_exploring_explores(drift_deg, explores):
+    cfg = replace(ALG1, explore_spacing=0.07, explore_drift=math.radians(10.0))
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    # Peel; decide (the reference theta 0.2) and peel; decide on a theta that drifted.
+    theta = 0.2
+    phases = _peels(planner, [theta, theta, theta + math.radians(drift_deg)])
+    assert phases == ['peel', 'peel', 'explore' if explores else 'peel']
+
+
+def test_the_drift_reference_restarts_at_each_exploration_and_needs_a_theta_fit():
+    cfg = replace(ALG1, explore_spacing=0.07, explore_drift=math.radians(10.0))
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    d = math.radians(11.0)
+    assert _peels(planner, [0.0, 0.0, d]) == ['peel', 'peel', 'explore']
+    # After it (aligned: no turn back) a new reference at d: 20 deg from the old
+    # one, 9 deg from the new.
+    assert _peels(planner, [d, d, 2 * d - math.radians(2.0)]) == ['peel'] * 3
+    # No theta fit (theta not measured): no drift exploration.
+    planner = HeuristicPlanner(cfg, np.random.default_rng(0))
+    assert _peels(planner, [0.0, 0.0, d], fit=None) == ['peel'] * 3
+    # Off with 0 (Algorithm 1).
+    planner = HeuristicPlanner(replace(cfg, explore_drift=0.0), np.random.default_rng(0))
+    assert _peels(planner, [0.0, 0.0, d]) == ['peel'] * 3

@@ -40,10 +40,33 @@ The exploration schedule (beyond the paper) explores before the first peel
 until theta is measured (peeling ``blind_step``, doubled each time, in
 between), then whenever the peeled length grew by
 ``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
-most ``explore_turn`` between measurements).  The schedule is most of the
-method's cost above Full-Obs on a flat strap (about 1.1 per exploration, 12 per
-episode at the 7 cm spacing); it buys corner theta and robustness under noise,
-which a sparser one loses.  Measured on seeds 31, 5555 and 8080 (not kept): no
+most ``explore_turn`` between measurements) or the filter's theta drifted by
+``explore_drift`` since the first peel after the last exploration.  The blind
+start's explorations turn ``explore_dphi`` (30 deg), the later ones
+``explore_dphi_measured`` (20 deg).  The schedule is most of the method's cost
+above Full-Obs on a flat strap (0.7 per exploration and its turn back, 14 per
+episode; 1.1 at 30 deg); it buys corner theta and robustness under noise, which
+a sparser one loses.
+
+The drift trigger and the 20 deg explorations (beyond the paper) go together.
+The hinge track sees a bend only at the next exploration: on a corner of 5 cm
+radius (seed 41, corner 3) theta had turned 56 deg before the first exploration
+on it, 7 cm after the last.  Between explorations the filter's theta follows
+the peels' beta part of the way (there, 25 of those 56 deg) and wanders by a
+few degrees of noise on a straight strap, so a 10 deg drift marks a bend the
+track has not seen.  Once theta is measured the hinge is known, and 20 deg
+re-triangulates it for 2/3 of the cost of 30 deg; in the blind start 20 deg
+loses arcs when rotations turn about the estimated hinge (below).  Measured on
+seeds 41 and 43-46 (100 per shape, 1 deg noise) against 30 deg explorations
+without the trigger: flat ratio 1.36-1.37 to 1.32-1.33, arc 1.43-1.44 to
+1.35-1.37, corner 1.48-1.51 to 1.41-1.42, corner theta 7.7-8.0 to 7.4-7.7 deg.
+Alone (seeds 45, 46), the 20 deg explorations give a flat ratio of 1.31 for
+corner theta 7.8-8.0 deg, and the trigger 1.39 for 7.2-7.5 deg.  Measured and
+not kept (seed 41): a trigger at 7 deg (flat 1.35), curvature that shortens the
+spacing only beyond its standard error (flat 1.30 for corner theta 8.8 deg: the
+cascade of short chords it stops on flat straps also tracks corners), and
+explorations of 15 deg without the trigger (corner theta 9.8 deg).  Measured
+on seeds 31, 5555 and 8080 (not kept): no
 triangulation before the first peel takes the flat ratio from 1.41 to 1.33 but
 loses 2 % of the arcs at 3 deg noise on their first peels (psi0 up to 160 deg
 is then peeled blind); a 5 cm spacing costs 1.46 on flat for corner theta 7.3
@@ -191,7 +214,10 @@ class PlannerConfig:
         step_length: d of the peeling action, metres (Algorithm 1: 1 cm; shipped: 5 mm).
         peel_offset: alpha - theta of the peeling action (Algorithm 1: pi/4).
         explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4;
-            the sign chooses the side of the strap the exploration turns to).
+            the sign chooses the side of the strap the exploration turns to)
+            until theta is measured; ``explore_dphi_measured`` after that.
+        explore_drift: the drift of the filter's theta since exploring that
+            explores again (0: off).
         reorient_tolerance: |phi - theta - (pi/2 - convex_margin)| above which
             the heuristic reorients (Algorithm 1's "phi - theta != pi/2" with
             estimates).
@@ -232,11 +258,17 @@ class PlannerConfig:
                                'reorientation) [m]', low=0.0, high=0.1)
     peel_offset: float = param(math.pi / 4.0, 'alpha - theta of the peeling action '
                                '(Algorithm 1: 45 deg), less half the convex margin', deg=True)
-    explore_dphi: float = param(math.pi / 6.0, 'delta phi of the exploratory action '
-                                '(Algorithm 1: -45 deg; 30 deg triangulates the hinge to '
+    explore_dphi: float = param(math.pi / 6.0, 'delta phi of the explorations until theta is '
+                                'measured and after a force-limit stop (Algorithm 1: -45 '
+                                'deg; 30 deg triangulates the hinge to '
                                 '~2 mm at 60 % of the cost, and turns toward steep peel '
                                 'angles, where a real strap holds more: a turn toward small '
                                 'ones peels it by accident near G w / 2)', deg=True)
+    explore_dphi_measured: float = param(math.radians(20.0), 'delta phi of the explorations '
+                                         'once theta is measured: the hinge is then known, and '
+                                         '20 deg re-triangulates it for 2/3 of the cost (the '
+                                         'blind start keeps explore_dphi: 20 deg there loses '
+                                         'arcs) (Algorithm 1: -45 deg)', deg=True)
     reorient_tolerance: float = param(math.radians(0.5), 'reorient when phi - theta is off its '
                                       'target (90 deg - convex_margin) by more than this',
                                       deg=True)
@@ -280,6 +312,10 @@ class PlannerConfig:
     explore_turn: float = param(math.radians(3.0), 'theta turn the track curvature may '
                                 'accumulate between explorations', low=0.0, high=math.pi,
                                 deg=True)
+    explore_drift: float = param(math.radians(10.0), "explore once the filter's theta drifted "
+                                 'this much since the first peel after the last exploration: '
+                                 'a bend the hinge track has not seen yet (0: off)', low=0.0,
+                                 high=math.pi, deg=True)
     explore_on_health: bool = param(False, "Algorithm 1's exploration with probability z (off: "
                                     'only the schedule explores, beyond the paper: z adds '
                                     'explorations on flat straps for no theta gain)')
@@ -298,8 +334,10 @@ class PlannerConfig:
         _check_range('peel_offset', self.peel_offset, 0.0, HALF_PI,
                      low_open=True, high_open=True)
         _check_range('explore_dphi', self.explore_dphi, -HALF_PI, HALF_PI)
-        if self.explore_dphi == 0.0:
-            raise ValueError('PlannerConfig.explore_dphi must be non-zero')
+        _check_range('explore_dphi_measured', self.explore_dphi_measured, -HALF_PI, HALF_PI)
+        for name in ('explore_dphi', 'explore_dphi_measured'):
+            if getattr(self, name) == 0.0:
+                raise ValueError(f'PlannerConfig.{name} must be non-zero')
         _check_range('reorient_tolerance', self.reorient_tolerance, 0.0, math.pi / 4.0)
         _check_range('reorient_gain', self.reorient_gain, 0.0, 1.0, low_open=True)
         _check_range('reorient_full', self.reorient_full, 0.0, math.pi)
@@ -327,6 +365,7 @@ class PlannerConfig:
         _check_range('explore_spacing', self.explore_spacing, 0.0, 1.0)
         _check_range('explore_spacing_min', self.explore_spacing_min, 0.0, 1.0)
         _check_range('explore_turn', self.explore_turn, 0.0, math.pi)
+        _check_range('explore_drift', self.explore_drift, 0.0, math.pi)
         _check_range('blind_step', self.blind_step, 0.0, self.step_length)
         if (isinstance(self.guard_samples, bool)
                 or not isinstance(self.guard_samples, (int, np.integer))
@@ -339,7 +378,8 @@ class PlannerConfig:
         return replace(self, step_length=ALGORITHM1_STEP,
                        guard_min_step=min(self.guard_min_step, ALGORITHM1_STEP),
                        blind_step=min(self.blind_step, ALGORITHM1_STEP),
-                       explore_dphi=-math.pi / 4.0, reorient_gain=1.0, guard_enabled=False,
+                       explore_dphi=-math.pi / 4.0, explore_dphi_measured=-math.pi / 4.0,
+                       reorient_gain=1.0, guard_enabled=False, explore_drift=0.0,
                        explore_on_divergence=False, explore_spacing=0.0,
                        explore_until_theta=False, explore_on_health=True, convex_margin=0.0)
 
@@ -437,6 +477,7 @@ class HeuristicPlanner:
         """Start a new episode at the top of Algorithm 1's loop."""
         self._phase = REORIENT
         self._r_at_explore: Optional[float] = None
+        self._theta_at_explore: Optional[float] = None
         self._blind_explorations = 0
         self._undo_blind = False
         self._explored_since_peel = False
@@ -485,7 +526,7 @@ class HeuristicPlanner:
             if not self._explored_since_peel:
                 self._blind_explorations += 1
                 self._undo_blind = True
-                return self._explore(mean)
+                return self._explore(mean, dphi=float(cfg.explore_dphi))
             if self._undo_blind:
                 # Rotate back: psi is unknown, so the exploration may have
                 # turned the strap towards the surface.
@@ -516,7 +557,8 @@ class HeuristicPlanner:
                 or bool(getattr(estimate, 'reinitialized', False)))
             self._phase = REORIENT
             by_health = draw < z and cfg.explore_on_health
-            if by_health or flagged or self._spacing_due(estimate, mean):
+            if (by_health or flagged or self._spacing_due(estimate, mean)
+                    or self._drift_due(estimate, mean)):
                 return self._explore(mean)
         if self._phase == REORIENT:
             self._phase = PEEL
@@ -545,6 +587,21 @@ class HeuristicPlanner:
             spacing = min(spacing, max(cfg.explore_spacing_min, cfg.explore_turn / kappa))
         return float(mean[R]) - self._r_at_explore >= spacing
 
+    def _drift_due(self, estimate, mean: np.ndarray) -> bool:
+        """
+        Return True when the filter's theta drifted by ``explore_drift`` since exploring.
+
+        The reference is the theta of the first decision after an exploration
+        (its F3 and the first peel are in); without a theta fit there is none.
+        """
+        cfg = self.config
+        if cfg.explore_drift <= 0.0 or getattr(estimate, 'theta_fit', None) is None:
+            return False
+        if self._theta_at_explore is None:
+            self._theta_at_explore = float(mean[THETA])
+            return False
+        return abs(float(wrap_angle(mean[THETA] - self._theta_at_explore))) > cfg.explore_drift
+
     def _blind_probe(self, prior: np.ndarray) -> PlannedStep:
         """
         Peel ``blind_step * 2**(k - 1)`` in the k-th blind cycle (at most ``step_length``).
@@ -567,7 +624,8 @@ class HeuristicPlanner:
                  dphi: Optional[float] = None) -> PlannedStep:
         self._phase = REORIENT
         self._r_at_explore = float(mean[R])
-        dphi = float(self.config.explore_dphi) if dphi is None else dphi
+        self._theta_at_explore = None
+        dphi = float(self.config.explore_dphi_measured) if dphi is None else dphi
         return PlannedStep(Action(0.0, 0.0, 1, dphi), (F1, F2, F3), True, EXPLORE, guarded)
 
     def _peel(self, mean: np.ndarray, particles: Optional[np.ndarray],

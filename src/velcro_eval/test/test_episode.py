@@ -204,13 +204,13 @@ def test_the_tension_channel_reports_each_peel_s_peel_force(monkeypatch):
 
 
 def test_a_tension_rise_saves_a_run_away_corner_and_leaves_flat_straps_alone():
-    # Seed 31337, corner 131, 3 deg noise: with the force direction only, the peel runs
-    # away (one of the 7 losses of corners 0-399 there, each saved by the tension).
+    # Seed 31337, corner 8, 3 deg noise: with the force direction only, the peel runs
+    # away (one of the 11 losses of corners 0-399 there, each saved by the tension).
     cfg = _shipped(noise_deg=3.0)
-    scenario = make_scenario('corner', 31337, 131)
-    blind = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 131), cfg)
+    scenario = make_scenario('corner', 31337, 8)
+    blind = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 8), cfg)
     assert not blind.success and blind.reason == 'forbidden_zone' and blind.tension_rises == 0
-    felt = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 131),
+    felt = run_episode(scenario, 'pf_heuristic', make_rngs(31337, 'corner', 8),
                        replace(cfg, tension=True))
     assert felt.success and felt.tension_rises >= 1
     # On a flat strap psi stays at its target, so the tension never rises 1.5 x.

@@ -58,9 +58,13 @@ ABLATION = (
     ('no initial triangulation', {'explore_until_theta': False}, {}),
     ('no blind probes (blind peels of the guarded step_length, as before them)',
      {'blind_step': 0.0, 'guard_enabled': True}, {}),
-    ("explorations of -30 deg (Algorithm 1's side)", {'explore_dphi_deg': -30.0}, {}),
-    ('explorations of +20 deg (rejected: a worse hinge about which the force loop turns)',
-     {'explore_dphi_deg': 20.0}, {}),
+    ("explorations to Algorithm 1's side (-30 deg, then -20 deg)",
+     {'explore_dphi_deg': -30.0, 'explore_dphi_measured_deg': -20.0}, {}),
+    ('blind-start explorations of +20 deg too (rejected: they lose arcs when rotations turn '
+     'about the estimated hinge)', {'explore_dphi_deg': 20.0}, {}),
+    ('explorations of +30 deg once theta is measured too', {'explore_dphi_measured_deg': 30.0},
+     {}),
+    ('no theta-drift trigger', {'explore_drift_deg': 0.0}, {}),
     ('track of hinges to 3 mm only (round 1)', {}, {'track_max_std': 0.003}),
     ('unresolved hinges not fused', {}, {'track.resolve_sigmas': 0.0}),
     ('track curvature prior 10 /m (round 1)', {}, {'track.curvature_std': 10.0}),
@@ -81,16 +85,22 @@ ORACLE_LADDER = ('none', 'theta_f3', 'theta_all', 'hinge')
 TENSION_SCHEDULE = ('sparser schedule (explore_spacing 10 cm)', {'explore_spacing': 0.10})
 #: Exploration schedules of the direction-only method (planner changes to the shipped one):
 #: the flat-strap E is mostly explorations, and corners under noise need them.
+_AT_30 = {'explore_dphi_measured_deg': 30.0, 'explore_drift_deg': 0.0}
 SCHEDULES = (
-    ('shipped: +30 deg every 7 cm, 5 mm peels', {}),
-    ('+30 deg every 5 cm, 5 mm peels (shipped before the theta jumps)', {'explore_spacing': 0.05}),
-    ('every 7 cm without the initial triangulation', {'explore_until_theta': False}),
+    ('shipped: +20 deg every 7 cm or 10 deg of theta drift, 5 mm peels', {}),
+    ('+30 deg every 7 cm, 5 mm peels (shipped before the drift trigger)', _AT_30),
+    ('+30 deg every 5 cm, 5 mm peels (shipped before the theta jumps)',
+     {**_AT_30, 'explore_spacing': 0.05}),
+    ('shipped without the initial triangulation', {'explore_until_theta': False}),
     ('before: +30 deg every 5 cm, health-index explorations, 1 cm peels',
-     {'step_length': 0.01, 'explore_on_health': True, 'explore_spacing': 0.05}),
+     {**_AT_30, 'step_length': 0.01, 'explore_on_health': True, 'explore_spacing': 0.05}),
     ('+20 deg every 4.5 cm, 1 cm peels',
-     {'explore_dphi_deg': 20.0, 'explore_spacing': 0.045, 'step_length': 0.01}),
-    ('+30 deg every 10 cm, 5 mm peels', TENSION_SCHEDULE[1]),
-    ('+45 deg every 5 cm, 5 mm peels', {'explore_dphi_deg': 45.0, 'explore_spacing': 0.05}),
+     {**_AT_30, 'explore_dphi_deg': 20.0, 'explore_dphi_measured_deg': 20.0,
+      'explore_spacing': 0.045, 'step_length': 0.01}),
+    ('shipped, every 10 cm', TENSION_SCHEDULE[1]),
+    ('+45 deg every 5 cm, 5 mm peels',
+     {**_AT_30, 'explore_dphi_deg': 45.0, 'explore_dphi_measured_deg': 45.0,
+      'explore_spacing': 0.05}),
 )
 SCHEDULE_NOISE = 3.0
 
@@ -368,8 +378,9 @@ def build_markdown(doc: dict) -> str:
         'rotation geometry (tips before and after a rotation pin the hinge and r), the '
         'triangulated hinge track with its bounded-curvature theta smoother feeding F3, '
         'joint resampling, the exploration schedule (triangulate before the first peel, '
-        'then explore every 7 cm or sooner on a curved track, +30 deg: toward steep peel '
-        'angles, with blind probes of 5 mm before theta is measured) and the convex '
+        "then explore every 7 cm, sooner on a curved track or when the filter's theta drifted "
+        '10 deg; toward steep peel angles, +30 deg until theta is measured and +20 deg after, '
+        'with blind probes of 5 mm before theta is measured) and the convex '
         'margin (peel at phi - theta = 80 deg, a margin from the run-away peel of a convex '
         "bend); theta's process noise is a slow walk with rare jumps (25 deg, 10 per metre) "
         'instead of a Gaussian walk; the look-ahead guard is off (since the probes it '
@@ -378,10 +389,11 @@ def build_markdown(doc: dict) -> str:
         '"Paper-exact" (`./velcro eval --paper-exact`) is Algorithm 1 with the paper\'s '
         'filter: every addition beyond the paper off in the planner and the filter. '
         'The seeds tuned on were 7-19 (the convex margin was chosen on seed 8), 5150 and 9090 '
-        "(the exploration angle), 421-425 (the blind probe's length) and 31 (the theta "
-        'jumps and the 7 cm spacing); this report uses '
-        'others, but its arc result for +20 deg (ablation below) was seen before +30 deg was '
-        'kept.',
+        "(the exploration angle), 421-425 (the blind probe's length), 31 (the theta "
+        'jumps and the 7 cm spacing) and 41 (the drift trigger and the +20 deg explorations '
+        'once theta is measured; checked on 43-46); this report uses others, but its arc '
+        'result for +20 deg blind-start explorations (ablation below) was seen before +30 deg '
+        'was kept, and the reorientation gain was compared on its seed.',
         '',
         "## The paper's protocol (200 configurations per shape, 1 deg noise)",
         '',
