@@ -433,7 +433,8 @@ def build_markdown(doc: dict) -> str:
     if doc.get('schedules'):
         lines += ['', "## Exploration schedules (the paper's protocol)", '',
                   "On a flat strap the method's E above Full-Obs is almost all explorations "
-                  '(about 1.1 each, out and back), so a cheaper schedule costs less there. '
+                  '(out and back, about 0.7 each at 20 deg and 1.1 at 30 deg), so a cheaper '
+                  'schedule costs less there. '
                   'Corners under noise need the explorations: between two of them the filter '
                   'sees a bend only through beta after each peel, which moves by less than the '
                   'noise (a 10 deg theta error moves the next beta by 0.7 deg at r = 10 cm, '
