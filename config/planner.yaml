@@ -4,7 +4,7 @@ velcro_planner:
   ros__parameters:
     step_length: 0.005               # d of the peeling action (Algorithm 1: 1 cm); 5 mm halves how far phi - theta strays on a bend
     peel_offset_deg: 45.0            # alpha - theta of the peeling action (Algorithm 1), less half the convex margin
-    explore_dphi_deg: 30.0           # delta phi of the blind start's explorations (Algorithm 1: -45; + turns toward steep peel angles)
+    explore_dphi_deg: 30.0           # delta phi of the blind start's explorations, negated after a force-limit stop (Algorithm 1: -45; + turns toward steep peel angles)
     explore_dphi_measured_deg: 20.0  # delta phi once theta is measured: the hinge is known, 20 deg re-triangulates it for 2/3 of the cost
     reorient_tolerance_deg: 0.5      # reorient when phi - theta is off its target by more than this
     reorient_gain: 0.5               # turn this fraction of a smaller correction: between explorations theta moves mostly by noise

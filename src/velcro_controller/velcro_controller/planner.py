@@ -42,7 +42,8 @@ between), then whenever the peeled length grew by
 ``explore_spacing`` (shorter on a curved hinge track, so that theta turns by at
 most ``explore_turn`` between measurements) or the filter's theta drifted by
 ``explore_drift`` since the first peel after the last exploration.  The blind
-start's explorations turn ``explore_dphi`` (30 deg), the later ones
+start's explorations turn ``explore_dphi`` (30 deg; the one after a force-limit
+stop turns it toward shallow peel angles), the later ones
 ``explore_dphi_measured`` (20 deg).  The schedule is most of the method's cost
 above Full-Obs on a flat strap (0.7 per exploration and its turn back, 14 per
 episode; 1.1 at 30 deg); it buys corner theta and robustness under noise, which
@@ -215,7 +216,8 @@ class PlannerConfig:
         peel_offset: alpha - theta of the peeling action (Algorithm 1: pi/4).
         explore_dphi: delta phi of the exploratory action (Algorithm 1: -pi/4;
             the sign chooses the side of the strap the exploration turns to)
-            until theta is measured; ``explore_dphi_measured`` after that.
+            until theta is measured and after a force-limit stop (negated);
+            ``explore_dphi_measured`` otherwise.
         explore_drift: the drift of the filter's theta since exploring that
             explores again (0: off).
         reorient_tolerance: |phi - theta - (pi/2 - convex_margin)| above which
