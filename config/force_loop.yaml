@@ -21,7 +21,9 @@ velcro_force_loop:
     pretension_hold: 0.02                # the pretension ends once the tension stayed at the target this long [s]
     pretension_travel: 0.1               # travel limit of a pretension (goal distance 0) [m]
     retension_travel: 0.02               # travel limit of the pull after a slack peel [m]
-    strap_ea: 4000.0                     # strap axial stiffness EA for the gain schedule [N]
+    strap_ea: 4000.0                     # strap axial stiffness EA for the gain schedule; with identify_stiffness the guess before the first measurement [N]
+    identify_stiffness: true             # measure the strap's EA where it loads elastically (pretension, a rotation's start) and use that
+    stiffness_min_span: 0.5              # least tension change of a window that measures the stiffness [N]
     regulation_bandwidth: 25.0           # tension loop bandwidth k * gain [rad/s]
     regulation_ramp: 0.4                 # ramp-tracking integrator zero / bandwidth (0: off)
     regulation_rate: 0.02                # largest offset rate [m/s]

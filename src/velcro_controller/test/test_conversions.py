@@ -7,8 +7,8 @@ from velcro_controller.conversions import outcome_from_result
 
 
 def result(**fields):
-    base = {'success': True, 'reason': '', 'detached': False, 'taut': True, 'executed': 1.0,
-            'tension': 4.2}
+    base = {'success': True, 'reason': '', 'detached': False, 'released': False, 'taut': True,
+            'executed': 1.0, 'tension': 4.2}
     base.update(fields)
     return SimpleNamespace(**base)
 
@@ -19,7 +19,11 @@ def test_outcomes_of_results():
     assert stop.failure == 'force_limit' and stop.executed == 0.3
     assert outcome_from_result(result(success=False, reason='not_taut')).failure == 'slack'
     off = outcome_from_result(result(detached=True, taut=False))
-    assert off.finished and not off.slack and not off.failure
+    assert off.finished and not off.slack and not off.failure and not off.released
+    end = outcome_from_result(result(detached=True, released=True, taut=False))
+    assert end.finished and end.released
+    # 'released' without 'detached' is no release (the strap is on).
+    assert not outcome_from_result(result(released=True)).released
     slack = outcome_from_result(result(taut=False))
     assert slack.slack and not slack.finished
     taut = outcome_from_result(result())

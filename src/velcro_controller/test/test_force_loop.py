@@ -565,6 +565,7 @@ def test_a_strap_that_comes_off_during_a_peel_is_detached():
     rig.strap.r = 10.0                   # the strap came off: nothing pulls any more
     result = rig.finish()
     assert result.success and result.detached and not result.taut
+    assert result.released               # while the peel held it: the end's evidence
 
 
 def test_a_strap_that_lets_go_as_the_peel_stops_is_detached():
@@ -586,7 +587,7 @@ def test_a_strap_that_lets_go_as_the_peel_stops_is_detached():
         if out.result is not None:
             break
         out = rig.step()
-    assert out.result.success and out.result.detached
+    assert out.result.success and out.result.detached and out.result.released
 
 
 def test_a_strap_that_comes_off_during_a_rotation_is_detached():
@@ -603,6 +604,7 @@ def test_a_strap_that_comes_off_during_a_rotation_is_detached():
     rig.strap.r = 10.0
     result = rig.finish()
     assert result.success and result.detached and not result.taut
+    assert not result.released           # lost in a rotation: no evidence of the end
 
 
 def test_a_slack_search_in_a_rotation_pulls_along_the_turning_strap():
@@ -640,22 +642,27 @@ def test_a_peel_that_begins_slack_and_finds_no_tension_is_not_detached():
     rig.strap.r = rig.strap.r + 0.04     # 4 cm of slack, still attached
     result = rig.run(Goal(PEELING, alpha=math.radians(90.0), distance=0.01))
     assert result.success and not result.detached and not result.taut
+    assert not result.released
     assert np.hypot(*(rig.arm.tip_plane(rig.q) - tip)) > 0.02   # it did search
 
 
+@pytest.mark.parametrize('before', [PEELING, NON_PEELING])
 @pytest.mark.parametrize('first', [PEELING, NON_PEELING])
-def test_a_strap_that_comes_off_between_two_primitives_is_detached(first):
-    # The last millimetres peel off after a primitive ended taut (the arm still catching
-    # up with its command), so the next one finds no tension from its first cycle: the
-    # arm held still in between, so that is the strap's end, not slack.
+def test_a_strap_that_comes_off_between_two_primitives_is_detached(before, first):
+    # The last millimetres peel off after a peel ended taut (the arm still catching up
+    # with its command), so the next primitive finds no tension from its first cycle: the
+    # arm held still in between, so that is the strap's end, not slack, and it came off
+    # in that peel's tail (released).  After a rotation (held below the peel force)
+    # nothing peeled it off: it slipped, or the hinge was wrong -- detached, no evidence.
     rig = Rig()
     _pretension(rig)
     peel = Goal(PEELING, alpha=math.radians(90.0), distance=0.01)
     turn = Goal(NON_PEELING, delta_phi=math.radians(-10.0), hinge=tuple(rig.strap.hinge))
-    assert rig.run(peel).taut
+    assert rig.run(peel if before == PEELING else turn).taut
     rig.strap.r = 10.0
     result = rig.run(peel if first == PEELING else turn)
     assert result.success and result.detached and not result.taut
+    assert result.released == (before == PEELING)
 
 
 def test_invalid_config_and_goal():
@@ -787,6 +794,7 @@ def test_a_strap_that_comes_off_under_sensor_noise_is_detached(when):
     rig.strap.r = 10.0                   # the strap came off: nothing pulls any more
     result = rig.finish()
     assert result.success and result.detached and not result.taut
+    assert result.released == (when == 'peel')
 
 
 def test_a_taut_strap_under_sensor_noise_ends_its_rotation_taut():
@@ -798,3 +806,22 @@ def test_a_taut_strap_under_sensor_noise_ends_its_rotation_taut():
     assert result.success and result.taut and not result.detached
     assert rig.strap.r - r0 < 0.002                 # peeled <= 2 mm
     assert min(rig.tensions[-200:]) > 0.0           # never slack in the last 0.4 s
+
+
+@pytest.mark.parametrize('ea, guess', [(400.0, 4000.0), (4000.0, 400.0), (4000.0, 40000.0)])
+def test_the_strap_stiffness_is_identified_from_a_guess_ten_times_off(ea, guess):
+    # The configured strap_ea is a guess: after the pretension and a few peel-rotation
+    # pairs (each rotation's start lets the tension down elastically), the loop runs on
+    # the EA it measured, within 15 % of the strap's, with 0.2 N of sensor noise (seed 5).
+    rig = Rig(ea=ea, config=ForceLoopConfig(strap_ea=guess), noise=0.2)
+    _pretension(rig)
+    for _ in range(4):
+        rig.run(Goal(PEELING, alpha=math.radians(45.0), distance=0.005))
+        rig.run(Goal(NON_PEELING, delta_phi=math.radians(5.0), hinge=tuple(rig.strap.hinge)))
+    assert rig.loop.stiffness.identified
+    assert rig.loop.strap_ea == pytest.approx(ea, rel=0.15)
+    assert max(rig.tensions) < rig.config.max_tension
+    # Switched off, the guess stays.
+    rig = Rig(ea=ea, config=ForceLoopConfig(strap_ea=guess, identify_stiffness=False))
+    _pretension(rig)
+    assert rig.loop.strap_ea == guess

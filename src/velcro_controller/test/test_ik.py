@@ -99,3 +99,22 @@ def test_bad_input_is_a_clear_error(arm, solver):
         solver.solve([math.nan, 0.0, 0.0], np.eye(3), np.zeros(6))
     with pytest.raises(ValueError, match='tolerance'):
         IKSolver(arm, tolerance=0.0)
+
+
+def test_seed_configuration_from_given_seeds_keeps_their_posture():
+    geometry = GeometryConfig(plane_origin=(-0.4, 0.3, 0.0), plane_rpy=(math.pi / 2, 0.0, 0.3),
+                              tool_offset=(0.0, 0.0, 0.16))
+    arm = ArmModel(geometry)
+    solver = IKSolver(arm)
+    # The tool axis in the (vertical) plane, along its x; the shoulder lifted past the back.
+    in_plane = np.column_stack([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+    xy = np.array([0.094, 0.064])
+    seed = np.radians([-15.0, -221.0, 85.0, -33.0, -58.0, -90.0])
+    q = seed_configuration(arm, xy, in_plane, solver, seeds=[seed])
+    assert np.linalg.norm(arm.tip_plane(q) - xy) <= 1e-4
+    rotation, _ = arm.frame_pose(q)
+    np.testing.assert_allclose(arm.plane.rotation.T @ rotation[:, 2], [1.0, 0.0, 0.0],
+                               atol=2e-3)
+    assert math.degrees(q[1]) < -200.0          # not moved by a whole turn
+    with pytest.raises(ValueError, match='seed postures'):
+        seed_configuration(arm, xy + 5.0, in_plane, solver, seeds=[seed])

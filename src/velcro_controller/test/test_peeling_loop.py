@@ -6,13 +6,16 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from velcro_controller.peeling_loop import Belief, LoopConfig, Outcome, run_loop
+from velcro_controller.peeling_loop import (
+    Belief, end_verdict, LoopConfig, Outcome, run_loop, search_direction)
 from velcro_controller.planner import PlannedStep
 from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator.strap_model import Action
 
 PEEL = PlannedStep(Action(0.0, 0.01, 0, 0.0), ('F1',), False, 'peel')
 TURN = PlannedStep(Action(0.0, 0.0, 1, 0.5), ('F1', 'F2'), False, 'reorient')
+#: The strap let go in a peel that held it (the force loop's evidence of its end).
+END = Outcome(finished=True, released=True)
 
 
 class Script:
@@ -34,10 +37,10 @@ def belief(r=0.1, psi=math.pi / 2, theta=0.0):
 
 def test_success_and_cost_between_estimates():
     planner = Script([PEEL, PEEL])
-    outcomes = iter([Outcome(), Outcome(finished=True)])
+    outcomes = iter([Outcome(), END])
     beliefs = iter([belief(0.11)])
     result = run_loop(planner, lambda step: next(outcomes), lambda s, o: next(beliefs),
-                      belief(0.10))
+                      belief(0.10), LoopConfig(strap_length=0.12, length_tolerance=0.0))
     assert result.success and result.reason == 'success' and result.steps == 2
     # One centimetre peeled at psi = 90 deg costs 1 (eq. 9, c1 per cm); the finishing
     # step has no estimate after it and no path, so it adds nothing.
@@ -46,8 +49,9 @@ def test_success_and_cost_between_estimates():
 
 def test_cost_along_a_true_path_when_given():
     path = np.array([[0.0, 0.0, 0.0, math.pi / 2, 0.1 + 0.001 * k] for k in range(11)])
-    result = run_loop(Script([PEEL]), lambda s: Outcome(finished=True, path=path), None,
-                      path[0])
+    result = run_loop(Script([PEEL]),
+                      lambda s: Outcome(finished=True, released=True, path=path), None,
+                      path[0], LoopConfig(strap_length=0.11))
     assert result.cost == pytest.approx(1.0)
 
 
@@ -60,8 +64,10 @@ def test_forbidden_zone_judged_on_truth_else_estimate():
                       lambda s, o: belief(psi=math.radians(3.0)), belief())
     assert result.reason == 'forbidden_zone'
     # A rotation is not judged (Sec. IV-C: after a peeling action).
-    result = run_loop(Script([TURN, PEEL]), lambda s: Outcome(finished=s is PEEL),
-                      lambda s, o: belief(psi=math.radians(3.0)), belief())
+    result = run_loop(Script([TURN, PEEL]),
+                      lambda s: END if s is PEEL else Outcome(),
+                      lambda s, o: belief(psi=math.radians(3.0)), belief(),
+                      LoopConfig(strap_length=0.11))
     assert result.reason == 'success'
 
 
@@ -177,3 +183,99 @@ def test_the_node_settings_give_the_loop_config():
             loop.tension_rise, loop.forbidden_margin_deg) == (300, 4, 1, 2.0, 7.0)
     assert settings.loop_config(7.0, max_steps=20).max_steps == 20   # a goal's own limit
     assert settings.loop_config(7.0, max_steps=0).max_steps == 300   # 0: the node's
+
+
+def _ends(outcomes, config, recover=None, steps=None):
+    """Run a script of peels (or ``steps``) against ``outcomes``; beliefs peel 1 cm each."""
+    steps = steps or [PEEL] * len(outcomes)
+    outcomes = iter(outcomes)
+    r = [0.10]
+
+    def estimate(step, outcome):
+        r[0] += 0.01
+        return belief(r[0])
+
+    return run_loop(Script(steps), lambda s: next(outcomes), estimate, belief(r[0]), config,
+                    recover=recover)
+
+
+def test_success_needs_the_release_in_a_peel_at_the_strap_length():
+    config = LoopConfig(strap_length=0.13, length_tolerance=0.005)
+    # Peels to r = 0.12, then the strap lets go in the third peel: 0.12 + 0.01 = 0.13.
+    result = _ends([Outcome(), Outcome(), END], config)
+    assert result.success and result.reason == 'success' and result.steps == 3
+    # The same release a peel earlier (r 0.11 + 0.01 = 0.12 < 0.13 - 0.005): not the end.
+    result = _ends([Outcome(), END], config)
+    assert not result.success and result.reason == 'lost_tension'
+    assert result.lost_tension == 1 and result.recoveries == 0
+
+
+def test_a_rotation_that_loses_the_strap_is_never_success():
+    # At the strap's length, a strap that let go in a rotation lost its tension: a wrong
+    # hinge (the slack rotation the force loop's pull-out could not take up), not its end.
+    config = LoopConfig(strap_length=0.10)
+    result = _ends([Outcome(finished=True)], config, steps=[TURN])
+    assert not result.success and result.reason == 'lost_tension'
+    # A rotation that found the strap off from its start after a taut peel (released: the
+    # end let go in that peel's tail) is judged at the length before it, 10 cm here.
+    result = _ends([END], LoopConfig(strap_length=0.12, length_tolerance=0.01), steps=[TURN])
+    assert not result.success and result.reason == 'lost_tension'
+    result = _ends([END], LoopConfig(strap_length=0.11, length_tolerance=0.01), steps=[TURN])
+    assert result.success
+    # A peel whose strap went off without the peel holding it (found slack) is no evidence.
+    result = _ends([Outcome(), Outcome(finished=True)], LoopConfig(strap_length=0.11))
+    assert not result.success and result.reason == 'lost_tension'
+
+
+def test_with_the_length_unknown_a_release_is_reported_as_detached():
+    result = _ends([Outcome(), END], LoopConfig(strap_length=0.0))
+    assert not result.success and result.reason == 'detached'
+
+
+def test_a_lost_tension_is_searched_for_and_the_episode_goes_on():
+    found, calls = [], []
+
+    def recover(last, outcome):
+        calls.append((float(last.estimate.mean[4]), outcome))
+        found.append(belief(0.125))           # taut again, the filter re-initialized
+        return found[-1]
+
+    lost = Outcome(finished=True)
+    config = LoopConfig(strap_length=0.135, length_tolerance=1e-9)
+    result = _ends([Outcome(), lost, END], config, recover)
+    # The loss after the peel to r = 0.11: searched for with the estimate before it, then
+    # the next peel plans on the re-initialized belief and ends the strap at 0.125 + 0.01.
+    assert calls == [(pytest.approx(0.11), lost)]
+    assert result.success and result.lost_tension == 1 and result.recoveries == 1
+    assert result.steps == 3
+
+
+def test_a_search_that_finds_nothing_or_too_many_losses_fail_with_lost_tension():
+    lost = Outcome(finished=True)
+    result = _ends([lost], LoopConfig(strap_length=0.6), lambda last, o: None)
+    assert result.reason == 'lost_tension' and result.recoveries == 0
+    calls = []
+
+    def recover(last, outcome):
+        calls.append(1)
+        return belief(0.1)
+
+    result = _ends([lost] * 5, LoopConfig(strap_length=0.6, max_lost_tension=2), recover)
+    assert result.reason == 'lost_tension' and len(calls) == 2
+    assert result.lost_tension == 3 and result.recoveries == 2
+
+
+def test_end_verdict_and_search_direction():
+    before = np.array([0.0, 0.0, 0.0, math.pi / 2, 0.595])
+    half = Outcome(finished=True, released=True, executed=0.5)
+    config = LoopConfig(strap_length=0.6, length_tolerance=0.0)
+    assert end_verdict(PEEL, END, before, config) == 'success'     # 0.595 + 0.01
+    assert end_verdict(PEEL, half, before, config) == 'success'    # 0.595 + 0.005
+    assert end_verdict(PEEL, half, before - [0, 0, 0, 0, 1e-3], config) == 'lost_tension'
+    assert end_verdict(PEEL, END, None, config) == 'lost_tension'
+    with pytest.raises(ValueError, match='strap_length'):
+        LoopConfig(strap_length=-0.1)
+    with pytest.raises(ValueError, match='length_tolerance'):
+        LoopConfig(length_tolerance=float('nan'))
+    assert search_direction((0.0, 0.0), (0.0, 0.2)) == pytest.approx(math.pi / 2)
+    assert search_direction((0.1, 0.1), (0.0, 0.1)) == pytest.approx(math.pi)

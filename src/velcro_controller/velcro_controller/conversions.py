@@ -53,13 +53,16 @@ def outcome_from_result(result, truth=None) -> Outcome:
 
     A failed primitive ends the episode with its reason (``'not_taut'`` as
     ``'slack'``: the tautness loop could not keep the strap taut); a detached
-    strap is finished; a primitive that ended slack is a slack outcome.
+    strap is finished (released when a peel held it: the loop judges whether
+    that was its end); a primitive that ended slack is a slack outcome.
     """
     if not result.success:
         reason = result.reason or 'primitive_failed'
         return Outcome(failure='slack' if reason == NOT_TAUT else reason, truth=truth,
                        executed=float(result.executed), info=result)
-    return Outcome(finished=bool(result.detached), slack=not bool(result.taut) and
+    return Outcome(finished=bool(result.detached),
+                   released=bool(result.detached) and bool(result.released),
+                   slack=not bool(result.taut) and
                    not bool(result.detached), truth=truth, tension=float(result.tension),
                    info=result)
 

@@ -44,7 +44,11 @@ noise alone, e.g. once its end is off), pretension
 (after a peel, or a rotation that held the strap taut, ending slack: pull out
 along the last strap direction; no tension -> detached if the strap was held
 taut during the primitive or ended the one before taut, since the arm held
-still in between and only its end coming off slackens it; else slack),
+still in between and only its end coming off slackens it; else slack; and
+``released`` when that primitive was a peel that itself held the strap taut,
+or found it off from its start after a peel that ended taut: the tension fell
+while peeling, the one sign of the strap's end -- a rotation that loses its
+strap lost the tension, it did not reach the end),
 relieve (after a force-limit stop).  Faults: invalid samples (and wrenches in
 a frame the URDF lacks) are dropped and counted; stale input holds and aborts
 ('stale_input'; a cycle that itself ran late only holds, for a grace of
@@ -71,6 +75,7 @@ from velcro_estimator.arm_kinematics import (
     ArmModel, beta_and_tension, largest_sigma, MissingJoint, noise_floor)
 from velcro_estimator.hinge_track import rotate_planar
 from velcro_estimator.params import check_ranges, param
+from velcro_estimator.strap_stiffness import elastic_slope, StiffnessTracker
 
 PEELING, NON_PEELING, PRETENSION = 0, 1, 2
 #: The reason of a pretension whose tare found the sensor too noisy for target_tension.
@@ -136,8 +141,13 @@ class ForceLoopConfig:
                                      low=1e-3, high=1.0)
     retension_travel: float = param(0.02, 'travel limit of the pull after a slack peel [m]',
                                     low=0.0, high=0.5)
-    strap_ea: float = param(4000.0, 'strap axial stiffness EA for the gain schedule [N]',
-                            low=1.0, high=1e6)
+    strap_ea: float = param(4000.0, 'strap axial stiffness EA for the gain schedule; with '
+                            'identify_stiffness only the guess before the first '
+                            'measurement [N]', low=1.0, high=1e6)
+    identify_stiffness: bool = param(True, "measure the strap's EA where it loads elastically "
+                                     '(pretension, the start of a rotation) and use that')
+    stiffness_min_span: float = param(0.5, 'least tension change of a window that measures '
+                                      'the stiffness [N]', low=0.01, high=50.0)
     regulation_bandwidth: float = param(25.0, 'tension loop bandwidth k * gain [rad/s]',
                                         low=0.1, high=200.0)
     regulation_ramp: float = param(0.4, 'ramp-tracking integrator zero / bandwidth (0: off)',
@@ -231,6 +241,7 @@ class Result:
     success: bool
     reason: str
     detached: bool = False
+    released: bool = False      # detached in a peel that held the strap taut itself
     tip: np.ndarray = field(default_factory=lambda: np.zeros(2))
     force: np.ndarray = field(default_factory=lambda: np.zeros(3))
     torque: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -336,6 +347,8 @@ class ForceLoop:
         self._last_cycle = -math.inf
         self._stale_since: Optional[float] = None
         self._ended_taut = False            # the last primitive's result was taut
+        self._ended_peeling = False         # ... and it was a peel
+        self.stiffness = StiffnessTracker(config.strap_ea)
         self._reset_primitive()
 
     # ----------------------------------------------------------------- inputs
@@ -378,6 +391,27 @@ class ForceLoop:
         self._force_lp = None
         self._raw_tension = 0.0
 
+    @property
+    def strap_ea(self) -> float:
+        """Return the strap's EA in use [N]: the identified one, else the configured."""
+        return self.stiffness.ea if self.config.identify_stiffness else self.config.strap_ea
+
+    def _load_elastic(self, direction: np.ndarray) -> None:
+        """Add this cycle's tip travel along ``direction`` and raw tension to the window."""
+        if self._elastic_dir is None:
+            self._elastic_dir = np.asarray(direction, dtype=float).copy()
+        self._elastic.append((float(self._measured_tip() @ self._elastic_dir),
+                              self._raw_tension))
+
+    def _identify(self, radius: float) -> None:
+        """Close the elastic window: its slope at ``radius`` updates the stiffness."""
+        window, self._elastic, self._elastic_dir = self._elastic, [], None
+        if not window:
+            return
+        travel, tension = zip(*window)
+        span = max(self.config.stiffness_min_span, 4.0 * self.noise_std)
+        self.stiffness.add(elastic_slope(travel, tension, span), radius)
+
     # ------------------------------------------------------------ primitives
     def has_fresh_input(self, now: float) -> bool:
         """Return True when a valid wrench and joint state arrived within stale_timeout."""
@@ -404,6 +438,10 @@ class ForceLoop:
         self._cycles = 0
         self._taut_cycles = 0
         self._held_taut = False            # taut for a lag ('detached' evidence; see start)
+        self._pulled = False               # ... within this primitive ('released' evidence)
+        self._peel_tail = False
+        self._elastic: list = []               # (travel, tension) of a loading window
+        self._elastic_dir: Optional[np.ndarray] = None
         self._executed = 1.0
         self._max_tension = 0.0
         self._travel = 0.0
@@ -449,10 +487,15 @@ class ForceLoop:
             return Result(False, 'invalid_goal')
         self._reset_primitive()
         self._held_taut = self._ended_taut and goal.type != PRETENSION
+        # A strap found off from the start, after a peel that ended taut, let go in that
+        # peel's tail (the arm still catching up with its command in the dwell).
+        self._peel_tail = self._ended_peeling and goal.type != PRETENSION
         self._goal = goal
         q = self._q_meas if self._q_cmd is None else self._q_cmd
         if goal.type == PRETENSION or self.tool_rotation is None:
             self.tool_rotation, _ = self.arm.frame_pose(self._q_meas)
+        if goal.type == PRETENSION:
+            self.stiffness = StiffnessTracker(self.config.strap_ea)   # perhaps a new strap
         if self._q_cmd is None:
             self._q_cmd = self._q_meas.copy()
             self._v_cmd = np.zeros(self.arm.dof)
@@ -551,6 +594,10 @@ class ForceLoop:
                                   noise_floor(self.noise_std * math.sqrt(a / (2.0 - a))))
 
     def _result(self, success: bool, reason: str, detached: bool = False) -> Result:
+        goal = self._goal
+        peeling = goal is not None and goal.type == PEELING
+        released = detached and ((self._pulled and peeling)
+                                 or (not self._pulled and self._peel_tail))
         force, tension = (self._force_lp, float(np.hypot(*self._force_lp))) \
             if self._force_lp is not None else (np.zeros(2), 0.0)
         beta, _ = beta_and_tension(force)
@@ -558,7 +605,8 @@ class ForceLoop:
         torque = np.zeros(3)
         if self._wrench is not None:
             torque = np.asarray(self._wrench.torque) - self.bias_torque
-        return Result(success, reason, detached, tip, np.array([force[0], force[1], 0.0]),
+        return Result(success, reason, detached, released, tip,
+                      np.array([force[0], force[1], 0.0]),
                       torque, beta, tension, tension > self.taut_threshold,
                       self._max_tension,
                       self._taut_cycles / self._cycles if self._cycles else 0.0,
@@ -567,6 +615,8 @@ class ForceLoop:
     def _finish(self, success: bool, reason: str, detached: bool = False) -> Result:
         result = self._result(success, reason, detached)
         self._ended_taut = result.taut
+        self._ended_peeling = result.taut and self._goal is not None \
+            and self._goal.type == PEELING
         self.state = IDLE
         self._goal = None
         self._traj = None
@@ -722,8 +772,12 @@ class ForceLoop:
 
     def _pretension_cycle(self, now: float, t: float, tension: float) -> CycleOutput:
         cfg = self.config
+        if self._raw_tension > self.taut_threshold:
+            # Pulled taut along alpha, nothing peels yet: an elastic loading window.
+            self._load_elastic(np.array([math.cos(self._goal.alpha), math.sin(self._goal.alpha)]))
         self._above = self._above + 1 if tension >= cfg.target_tension else 0
         if self._above * cfg.dt >= cfg.pretension_hold:
+            self._identify(max(self.arm.geometry.initial_peeled, 0.01))
             return CycleOutput(self._hold(), self._finish(True, ''), None)
         # Slow down as the tension nears the target: the measured tension lags the pull.
         speed = cfg.pretension_speed * min(max(1.0 - tension / cfg.target_tension, 0.1), 1.0)
@@ -761,8 +815,11 @@ class ForceLoop:
         if self._relaxing:
             # A rotation first lets the tension down from the peel force to the target
             # at the start point, or it would peel as the peel angle changes.
+            if self._last_good_direction is not None and tension > self.taut_threshold:
+                self._load_elastic(self._last_good_direction)     # unloading: elastic
             if tension <= cfg.target_tension + cfg.relax_tolerance or t > cfg.relax_timeout:
                 self._relaxing = False
+                self._identify(max(float(np.linalg.norm(self._start_tip - self._hinge)), 0.01))
         if goal.type == PEELING:
             t = self._peel_clock()
         elif self._relaxing:
@@ -776,7 +833,7 @@ class ForceLoop:
             radius = max(float(np.linalg.norm(nominal - self._hinge)), 0.01)
         else:
             radius = max(self.arm.geometry.initial_peeled, 0.01)
-        gain = cfg.regulation_bandwidth * radius / cfg.strap_ea
+        gain = cfg.regulation_bandwidth * radius / self.strap_ea
         error = cfg.target_tension - tension
         if t >= self._traj.duration:
             self._ramp = 0.0          # the rotation stopped: so did the ramp
@@ -809,7 +866,7 @@ class ForceLoop:
                 self._learn_slack_rate(now, goal)
             if now - self._taut_since >= cfg.force_limit_lag:
                 self._slack_since = None
-                self._held_taut = True
+                self._held_taut = self._pulled = True
         self._offset = min(max(self._offset + rate * cfg.dt, -cfg.regulation_max_offset),
                            cfg.regulation_max_offset)
         q = self._command_tip(nominal + self._offset * out)
@@ -863,7 +920,7 @@ class ForceLoop:
         # The tare keeps the threshold under the target; a floor keeps a threshold
         # raised near it by sensor noise from stalling every rotation.
         margin = max(cfg.target_tension - self.taut_threshold, 0.1 * cfg.target_tension)
-        return margin * kz * radius / (cfg.strap_ea * cfg.rotation_hinge_error)
+        return margin * kz * radius / (self.strap_ea * cfg.rotation_hinge_error)
 
     def _learn_slack_rate(self, now: float, goal: Goal) -> None:
         """
@@ -913,7 +970,7 @@ class ForceLoop:
         cfg = self.config
         if cfg.force_limit_lag <= 0.0:
             return cfg.retension_speed
-        start = cfg.target_tension * radius / (cfg.strap_ea * cfg.force_limit_lag)
+        start = cfg.target_tension * radius / (self.strap_ea * cfg.force_limit_lag)
         grown = start * (1.0 + slack_for / cfg.force_limit_lag)
         return min(grown, cfg.retension_speed)
 
@@ -973,7 +1030,7 @@ class ForceLoop:
         cfg = self.config
         if cfg.force_limit_lag <= 0.0 or speed <= 1e-9:
             return 1.0
-        stiffness = cfg.strap_ea / self._peel_radius
+        stiffness = self.strap_ea / self._peel_radius
         allowed = max(self._force_limit() - tension, 0.0) / (stiffness * cfg.force_limit_lag)
         return min(max(allowed / speed, 0.02), 1.0)
 
@@ -1000,7 +1057,7 @@ class ForceLoop:
             return tension
         owed = self.arm.tip_plane(self._q_cmd) - self._measured_tip()
         stretch = max(float(np.dot(owed, out)), 0.0)
-        return tension + self.config.strap_ea / self._peel_radius * stretch
+        return tension + self.strap_ea / self._peel_radius * stretch
 
     def _measured_tip(self) -> np.ndarray:
         """Return the tip of the latest joint state (zeros before one), once per sample."""

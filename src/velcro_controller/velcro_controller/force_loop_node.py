@@ -5,8 +5,10 @@ The tautness force loop node: serves ExecutePrimitive and commands joint positio
 Subscribes ``/force_torque_sensor_broadcaster/wrench`` and ``/joint_states``
 (best effort, the newest sample only), publishes ``/forward_position_controller/commands``
 (Float64MultiArray in ``joints`` order, as ros2_control's forward command
-controller takes them) and ``/velcro/wrench_bias`` (the tare, transient
-local), and serves ``/velcro/execute_primitive``.  A timer at
+controller takes them), ``/velcro/wrench_bias`` (the tare, transient
+local) and ``/velcro/strap_stiffness`` (std_msgs/Float64, transient local: the
+strap's EA [N] once the loop has measured it, after each primitive that changed
+it), and serves ``/velcro/execute_primitive``.  A timer at
 ``control_rate`` steps :class:`velcro_controller.force_loop.ForceLoop` with the
 newest samples (and warns when the cycles come late: an overloaded CPU);
 everything else is message conversion.  With
@@ -22,7 +24,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from velcro_controller.force_loop import (
     ForceLoop, ForceLoopConfig, Goal, JointSample, PRETENSION, Result, WrenchSample)
@@ -80,6 +82,8 @@ class ForceLoopNode(Node):
         self.command_pub = self.create_publisher(
             Float64MultiArray, '/forward_position_controller/commands', RELIABLE)
         self.bias_pub = self.create_publisher(WrenchStamped, '/velcro/wrench_bias', LATCHED)
+        self.stiffness_pub = self.create_publisher(Float64, '/velcro/strap_stiffness', LATCHED)
+        self.published_ea = None
         self.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
                                  self._on_wrench, NEWEST)
         self.create_subscription(JointState, '/joint_states', self._on_joints, NEWEST)
@@ -243,6 +247,7 @@ class ForceLoopNode(Node):
     def _finish(self, goal_handle, result: Result) -> ExecutePrimitive.Result:
         msg = ExecutePrimitive.Result()
         msg.success, msg.reason, msg.detached = result.success, result.reason, result.detached
+        msg.released = result.released
         stamp = self.get_clock().now().to_msg()
         for header in (msg.tip.header, msg.wrench.header):
             header.stamp, header.frame_id = stamp, self.geometry.plane_frame
@@ -255,6 +260,10 @@ class ForceLoopNode(Node):
         msg.taut_fraction = float(result.taut_fraction)
         msg.cycles = int(result.cycles)
         msg.executed = float(result.executed)
+        ea = self.loop.strap_ea
+        if self.loop.stiffness.identified and ea != self.published_ea:
+            self.stiffness_pub.publish(Float64(data=float(ea)))
+            self.published_ea = ea
         if result.reason == 'canceled':
             goal_handle.canceled()
         elif result.success:

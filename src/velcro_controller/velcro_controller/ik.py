@@ -180,18 +180,33 @@ def central_turns(arm: ArmModel, q: np.ndarray) -> np.ndarray:
 
 def seed_configuration(arm: ArmModel, tip_xy: Sequence[float],
                        tool_rotation: Optional[np.ndarray] = None,
-                       solver: Optional[IKSolver] = None) -> np.ndarray:
+                       solver: Optional[IKSolver] = None,
+                       seeds: Optional[Sequence[Sequence[float]]] = None) -> np.ndarray:
     """
     Return joints (command order) with the tip at plane point ``tip_xy``.
 
     ``tool_rotation`` is relative to the strap plane (default
     :data:`DEFAULT_TOOL_ROTATION`).  Several seed postures are tried, the
     shoulder pan turned towards the target; raises ``ValueError`` when none
-    converges (the point is out of reach).
+    converges (the point is out of reach).  Given ``seeds`` (joints in command
+    order), only those are tried, as they are, and the solution is returned
+    without moving joints by whole turns: the caller chose the posture.
     """
     solver = solver or IKSolver(arm)
     rotation = solver.tool_rotation_base(tool_rotation)
     target = arm.plane.to_base(tip_xy)
+    if seeds is not None:
+        best = None
+        for seed in seeds:
+            result = solver.solve(target, rotation, np.asarray(seed, dtype=float),
+                                  max_iterations=200)
+            if result.success:
+                return result.q
+            if best is None or result.error < best.error:
+                best = result
+        raise ValueError(f'tip {tuple(float(v) for v in tip_xy)}: no IK solution from the '
+                         'given seed postures with the tool orientation (best residual '
+                         f'{best.error:.3g})' if best is not None else 'no seed postures')
     pan = math.atan2(target[1], target[0])
     best: Optional[IKResult] = None
     pan_index = int(np.argmax(np.asarray(arm.geometry.joints) == 'shoulder_pan_joint')) \

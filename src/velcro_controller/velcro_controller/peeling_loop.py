@@ -17,13 +17,28 @@ The energy cost E (eq. 9, paper units) integrates along ``outcome.path`` (the
 true states along the motion) when the executor knows it, else along the
 straight interpolation between the estimates before and after the action.
 
-Termination: ``'success'`` when the strap is off; ``'forbidden_zone'`` when
+Termination: ``'success'`` only with the evidence of the strap's end (beyond
+the paper, whose simulator knows it): the strap let go during a peel that held
+it taut (``Outcome.released``) with the peeled length at the strap's known
+length (``strap_length``; the estimate before that peel plus the peel's
+distance, within ``length_tolerance``).  A strap that let go anywhere else --
+in a rotation, mid-strap, or before the peel held it -- lost its tension
+(slipped in the gripper, or slack further than the executor's pull-out): the
+injected ``recover(belief, outcome)`` searches along the strap, re-tensions and
+re-initializes the filter about its last estimate, and the episode goes on
+(the planner explores next to re-triangulate the hinge), at most
+``max_lost_tension`` times; without a recovery, ``'lost_tension'``.  With the
+length unknown (``strap_length`` 0), a strap released in a peel ends the
+episode as ``'detached'``, not as a success.  ``'forbidden_zone'`` when
 ``phi - theta`` after a peeling action is in the zone of Sec. IV-C (judged on
 ``outcome.truth`` when given, else on the estimate: a robot that believes it
 is there stops); ``'max_steps'``; ``'slack'`` after ``max_slack_steps`` slack
 actions in a row (the tautness assumption of Sec. III-A broke);
 ``'filter_diverged'`` after ``max_divergences`` reported divergences (0: never);
 or the executor's own failure (``outcome.failure``, e.g. ``'unreachable'``).
+An executor that knows the truth (the simulators) may say the strap came off
+(``finished``); the verdict is still the rule above, so the evaluation and the
+robot judge alike.
 
 A peel that stopped at the force limit (beyond the paper: the ideal strap has
 no peel force) is the one failure the loop recovers from, up to
@@ -58,6 +73,8 @@ from velcro_estimator.strap_model import CostWeights, path_cost, PHI, R, THETA, 
 
 INTERPOLATION_SAMPLES = 10
 FORCE_LIMIT = 'force_limit'
+LOST_TENSION = 'lost_tension'
+DETACHED = 'detached'
 TENSION_WINDOW = 5          # peels whose median end tension is the reference of a rise
 TENSION_MIN_PEELS = 3       # fewest of them before a rise is judged
 
@@ -69,7 +86,9 @@ class Outcome:
 
     ``path``: (K + 1, 5) true states along the motion (simulation only) for
     the cost; ``truth``: the true state after it (simulation only);
-    ``finished``: the strap is off; ``slack``: the action left the strap slack
+    ``finished``: no tension could be found after the action (the strap let
+    go); ``released``: it let go while a peel held it taut (the evidence of the
+    strap's end); ``slack``: the action left the strap slack
     (the executor has re-tensioned it); ``failure``: a non-empty reason stops
     the episode (the executor could not or must not go on); ``executed``: the
     fraction of a peel's d done before a ``'force_limit'`` stop; ``tension``:
@@ -77,6 +96,7 @@ class Outcome:
     """
 
     finished: bool = False
+    released: bool = False
     slack: bool = False
     failure: str = ''
     executed: float = 1.0
@@ -105,13 +125,22 @@ class LoopConfig:
     max_divergences: int = 0
     forbidden_margin_deg: float = 5.0
     weights: CostWeights = field(default_factory=CostWeights)
+    strap_length: float = 0.0           # [m] the strap's known length; 0: unknown
+    length_tolerance: float = 0.05      # [m] of the peeled length at its end
+    max_lost_tension: int = 2           # lost tensions an episode searches for
 
     def __post_init__(self) -> None:
         for name in ('max_steps', 'max_slack_steps'):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f'LoopConfig.{name} must be an int >= 1, got {value!r}')
-        for name in ('max_divergences', 'max_force_limit_stops'):
+        for name in ('strap_length', 'length_tolerance'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value < 0.0:
+                raise ValueError(f'LoopConfig.{name} must be a finite length >= 0 [m], '
+                                 f'got {value!r}')
+        for name in ('max_divergences', 'max_force_limit_stops', 'max_lost_tension'):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 0:
                 raise ValueError(f'LoopConfig.{name} must be an int >= 0, got {value!r}')
@@ -145,6 +174,8 @@ class LoopResult:
     slack_events: int = 0
     force_limit_stops: int = 0
     tension_rises: int = 0
+    lost_tension: int = 0
+    recoveries: int = 0
     final: Optional[Belief] = None
     records: List[StepRecord] = field(default_factory=list)
 
@@ -166,14 +197,18 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
              estimate: Optional[Callable[[PlannedStep, Outcome], Belief]],
              start: Any, config: LoopConfig = LoopConfig(),
              on_step: Optional[Callable[[StepRecord], None]] = None,
-             should_stop: Optional[Callable[[], str]] = None) -> LoopResult:
+             should_stop: Optional[Callable[[], str]] = None,
+             recover: Optional[Callable[[Optional[Belief], Outcome], Any]] = None
+             ) -> LoopResult:
     """
     Run one episode.
 
     ``start`` is the initial :class:`Belief` (heuristic planner) or the true
     state (5,) (Full-Obs, ``estimate=None``).  ``should_stop()`` returning a
     non-empty reason (e.g. ``'canceled'``) ends the episode before the next
-    action.  Returns a :class:`LoopResult`.
+    action.  ``recover(belief, outcome)`` after a lost tension returns the new
+    :class:`Belief` (Full-Obs: the true state) once the strap is taut again,
+    or None when its search found nothing.  Returns a :class:`LoopResult`.
     """
     full_obs = estimate is None
     belief: Optional[Belief] = None if full_obs else start
@@ -243,8 +278,25 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
                 result.reason = 'forbidden_zone'
                 break
         if finished:
-            result.success, result.reason = True, 'success'
-            break
+            verdict = end_verdict(plan, outcome, before, config)
+            if verdict != LOST_TENSION:
+                result.success, result.reason = verdict == 'success', verdict
+                break
+            result.lost_tension += 1
+            found = None
+            if recover is not None and result.lost_tension <= config.max_lost_tension:
+                found = recover(belief, outcome)
+            if found is None:
+                result.reason = LOST_TENSION
+                break
+            result.recoveries += 1
+            if full_obs:
+                truth = np.asarray(found, dtype=float)
+            else:
+                belief = found
+            slack_run = 0
+            _request_exploration(planner)        # re-triangulate the hinge first
+            continue
         slack_run = slack_run + 1 if slack else 0
         if slack_run >= config.max_slack_steps:
             result.reason = 'slack'
@@ -254,6 +306,35 @@ def run_loop(planner, execute: Callable[[PlannedStep], Outcome],
             break
     result.final = belief
     return result
+
+
+def end_verdict(plan: PlannedStep, outcome: Outcome, before: Optional[np.ndarray],
+                config: LoopConfig) -> str:
+    """
+    Return what a strap that let go means: ``'success'``, ``'detached'`` or ``'lost_tension'``.
+
+    The end of the strap shows as a release in a peel (``outcome.released``;
+    the executor also reports a strap found off after a peel that ended taut)
+    at the strap's length: the peeled length before the action (``before``, the
+    estimate or the truth) plus a peel's executed distance reaches
+    ``strap_length - length_tolerance``.  With the length unknown, a release
+    in a peel is ``'detached'``.  Anything else lost the tension.
+    """
+    action = plan.action
+    if not outcome.released or before is None:
+        return LOST_TENSION
+    if config.strap_length <= 0.0:
+        return DETACHED
+    peeled = float(action.d) * float(outcome.executed) if int(action.s) == 0 else 0.0
+    reach = float(before[R]) + peeled
+    return 'success' if reach >= config.strap_length - config.length_tolerance \
+        else LOST_TENSION
+
+
+def search_direction(hinge, tip) -> float:
+    """Return the angle [rad] of the pull that looks for a lost tension: hinge -> tip."""
+    delta = np.asarray(tip, dtype=float) - np.asarray(hinge, dtype=float)
+    return math.atan2(float(delta[1]), float(delta[0]))
 
 
 def _request_exploration(planner) -> None:

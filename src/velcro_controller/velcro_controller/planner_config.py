@@ -8,7 +8,7 @@ import math
 from typing import Optional
 
 from velcro_controller.peeling_loop import check_tension_rise, LoopConfig
-from velcro_estimator.params import param
+from velcro_estimator.params import check_ranges, param
 
 
 @dataclass(frozen=True)
@@ -39,8 +39,20 @@ class PlannerNodeConfig:
                       high=2 ** 31 - 1)
     ground_truth_topic: str = param('', 'StrapState topic for Full-Obs benchmarking only '
                                     '(empty: full_obs goals are rejected)')
+    strap_length: float = param(0.60, "the strap's length: success needs it to let go in a "
+                                "peel there (the paper's 60 cm; 0: unknown, a release is "
+                                "'detached') [m]", low=0.0, high=100.0)
+    length_tolerance: float = param(0.05, 'how far short of strap_length the estimated peeled '
+                                    'length may be when the strap lets go in a peel [m]',
+                                    low=0.0, high=1.0)
+    lost_tension_search: float = param(0.05, 'longest pull along the strap that looks for a '
+                                       'tension lost away from its end [m]', low=0.001,
+                                       high=0.5)
+    max_lost_tension: int = param(2, 'lost tensions an episode searches for before it fails '
+                                  'with lost_tension', low=0, high=100)
 
     def __post_init__(self) -> None:
+        check_ranges(self)
         for name in ('primitive_timeout', 'estimate_timeout', 'cloud_wait', 'pretension_travel'):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
@@ -53,11 +65,19 @@ class PlannerNodeConfig:
         if not math.isfinite(self.pretension_alpha):
             raise ValueError('pretension_alpha must be finite')
 
-    def loop_config(self, forbidden_margin_deg: float,
-                    max_steps: Optional[int] = None) -> LoopConfig:
-        """Return the episode loop's settings (``max_steps``: a goal's own limit)."""
+    def loop_config(self, forbidden_margin_deg: float, max_steps: Optional[int] = None,
+                    strap_length: float = 0.0) -> LoopConfig:
+        """
+        Return the episode loop's settings.
+
+        ``max_steps`` and ``strap_length`` are a goal's own (0: the configured
+        values; a negative length: unknown).
+        """
+        length = self.strap_length if strap_length == 0.0 else max(float(strap_length), 0.0)
         return LoopConfig(max_steps=int(max_steps or self.max_steps),
                           max_slack_steps=self.max_slack_steps,
                           max_force_limit_stops=self.max_force_limit_stops,
                           tension_rise=self.tension_rise,
-                          forbidden_margin_deg=forbidden_margin_deg)
+                          forbidden_margin_deg=forbidden_margin_deg,
+                          strap_length=length, length_tolerance=self.length_tolerance,
+                          max_lost_tension=self.max_lost_tension)

@@ -11,6 +11,9 @@ estimated hinge) and waits for its result; *estimate* publishes a
 ``/velcro/filter_step`` request and waits for the ``/velcro/estimate`` (and,
 for the look-ahead guard, the particle cloud) that reflect it.  An episode starts with a PRETENSION
 primitive (tare, then pull along phi0 until taut) and an INITIALIZE request.
+A tension lost away from the strap's end (``run_loop``'s rule) is searched for
+by another PRETENSION primitive, a pull of at most ``lost_tension_search`` from
+the estimated hinge through the tip, then a REINITIALIZE request.
 ``FullObsPlanner`` plans on the ground truth instead when the goal asks for
 ``full_obs`` and ``ground_truth_topic`` is set (benchmarking in simulation).
 """
@@ -27,7 +30,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from velcro_controller import conversions
-from velcro_controller.peeling_loop import Belief, Outcome, run_loop
+from velcro_controller.peeling_loop import Belief, Outcome, run_loop, search_direction
 from velcro_controller.planner import FullObsPlanner, HeuristicPlanner, PlannerConfig
 from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator.conversions import estimate_from_msg, particles_from_cloud
@@ -217,11 +220,14 @@ class PlannerNode(Node):
         if goal.lookahead_guard:
             config = replace(config,
                              guard_enabled=goal.lookahead_guard == PeelEpisode.Goal.GUARD_ON)
-        loop = settings.loop_config(config.forbidden_margin_deg, goal.max_steps)
+        loop = settings.loop_config(config.forbidden_margin_deg, goal.max_steps,
+                                    goal.strap_length)
         full_obs = method == 'full_obs'
         state = {'belief': None}
         self.get_logger().info(f'episode: {method}, look-ahead guard '
-                               f'{"on" if config.guard_enabled else "off"}')
+                               f'{"on" if config.guard_enabled else "off"}, strap length '
+                               + (f'{loop.strap_length:.3f} m' if loop.strap_length > 0.0
+                                  else 'unknown'))
 
         def cancelled() -> str:
             if not self.context.ok():
@@ -269,6 +275,28 @@ class PlannerNode(Node):
                                   info=outcome.info)
             return outcome
 
+        def recover(belief, outcome: Outcome):
+            # Search along the strap from where the force loop's pull-out gave up.
+            known = conversions.truth_from_strap_state(self.truth) if full_obs \
+                else np.asarray(belief.estimate.mean)
+            tip = outcome.info.tip.point
+            alpha = search_direction(known[[HX, HY]], (tip.x, tip.y))
+            self.get_logger().warn(
+                f"tension lost away from the strap's end (peeled {known[R]:.3f} m): "
+                f'searching {settings.lost_tension_search:.3f} m along '
+                f'{np.degrees(alpha):.1f} deg')
+            found = self._primitive(conversions.fill_pretension_goal(
+                ExecutePrimitive.Goal(), alpha, settings.lost_tension_search), goal_handle)
+            if found.failure or found.slack:
+                why = found.failure or 'slack'
+                self.get_logger().error(f'the search found no tension ({why})')
+                return None
+            if full_obs:
+                return conversions.truth_from_strap_state(self._fresh_truth())
+            state['belief'] = self._filter_step(None, config.guard_enabled,
+                                                FilterStep.REINITIALIZE)
+            return state['belief']
+
         def on_step(record) -> None:
             # So far, for an episode that ends on an abort (a timeout, a lost force loop).
             result.steps = record.index
@@ -280,7 +308,7 @@ class PlannerNode(Node):
             self._feedback(goal_handle, record.index, record.plan.phase, record.belief,
                            result.total_cost)
 
-        out = run_loop(planner, execute, estimate, start, loop, on_step, cancelled)
+        out = run_loop(planner, execute, estimate, start, loop, on_step, cancelled, recover)
         result.success = out.success
         result.failure_reason = '' if out.success else out.reason
         result.total_cost = float(out.cost)
@@ -289,6 +317,8 @@ class PlannerNode(Node):
         result.non_peeling_steps = out.nonpeel_actions
         result.force_limit_stops = out.force_limit_stops
         result.tension_rises = out.tension_rises
+        result.lost_tension_events = out.lost_tension
+        result.recoveries = out.recoveries
         final = out.final
         if final is not None:
             result.peeled_length = float(np.asarray(final.estimate.mean)[R])
@@ -351,15 +381,16 @@ class PlannerNode(Node):
         primitive = result_future.result().result
         # Its end: the estimator's dwell counts the samples from then on.
         self.primitive_end = primitive.tip.header.stamp
-        if goal_msg.primitive.type == MotionPrimitive.NON_PEELING and not primitive.detached:
-            # (A rotation that ends detached had no strap left to keep taut.)
+        if goal_msg.primitive.type == MotionPrimitive.NON_PEELING and not primitive.released:
+            # (A rotation that found the strap off after a peel had none left to keep taut;
+            # one that lost it counts.)
             self.rotation_cycles[0] += round(primitive.taut_fraction * primitive.cycles)
             self.rotation_cycles[1] += primitive.cycles
         return conversions.outcome_from_result(primitive)
 
-    def _filter_step(self, plan, want_cloud: bool) -> Belief:
+    def _filter_step(self, plan, want_cloud: bool, mode: int = FilterStep.INITIALIZE) -> Belief:
         """
-        Publish a FilterStep (INITIALIZE when ``plan`` is None) and wait for its estimate.
+        Publish a FilterStep (UPDATE with ``plan``, else ``mode``) and wait for its estimate.
 
         With ``want_cloud`` (the look-ahead guard is on: the cloud's only reader)
         also wait up to ``cloud_wait`` for the matching particle cloud.
@@ -368,7 +399,7 @@ class PlannerNode(Node):
         with self.cond:
             self.seq += 1
             seq = self.seq
-        mode = FilterStep.INITIALIZE if plan is None else FilterStep.UPDATE
+        mode = mode if plan is None else FilterStep.UPDATE
         msg = conversions.fill_filter_step(FilterStep(), seq, mode, plan)
         end, self.primitive_end = self.primitive_end, None
         msg.header.stamp = end if end is not None else self.get_clock().now().to_msg()

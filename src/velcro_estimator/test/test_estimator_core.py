@@ -8,10 +8,10 @@ import pytest
 
 from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.estimator_core import (
-    DwellTimeout, EstimatorCore, EstimatorNodeConfig, INITIALIZE, UPDATE)
+    DwellTimeout, EstimatorCore, EstimatorNodeConfig, INITIALIZE, REINITIALIZE, UPDATE)
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
-from velcro_estimator.strap_model import Action, PHI, R
+from velcro_estimator.strap_model import Action, HX, HY, PHI, R
 
 Q0 = np.array([0.2, -1.3, 1.6, -1.9, -1.57, 0.3])
 PHI_TRUE = math.radians(100.0)
@@ -150,6 +150,38 @@ def test_update_before_initialize_is_refused(arm):
         core.request(0.0, 1, UPDATE, Action(0.0, 0.0, 1, 0.1), ('F1',))
     with pytest.raises(ValueError, match='unknown filter update'):
         core.request(0.0, 1, INITIALIZE, None, ('F9',))
+
+
+def test_the_identified_ea_replaces_the_guess_in_the_mapping(arm):
+    # strap_ea 3000 N configured, the force loop measured 300 N: the tips are mapped
+    # with 300 N, as in the test above; an EA of 0 (inextensible) ignores it.
+    core = make_core(arm, strap_ea=3000.0)
+    assert core.on_strap_ea(300.0) and core.strap_ea == 300.0
+    assert not core.on_strap_ea(math.nan) and not core.on_strap_ea(-1.0)
+    core.request(0.0, 1, INITIALIZE, None)
+    first = core.poll(feed(core, arm, 0.0, tension=1.5))
+    raw = arm.tip_plane(Q0)
+    toward = np.array([math.cos(first.observation.beta), math.sin(first.observation.beta)])
+    expected = raw + core.pf.config.prior_r_mean * first.tension / (300.0 + first.tension) \
+        * toward
+    np.testing.assert_allclose(first.observation.tip, expected, atol=1e-12)
+    assert not make_core(arm).on_strap_ea(300.0)
+    assert not make_core(arm, strap_ea=3000.0, use_identified_ea=False).on_strap_ea(300.0)
+
+
+def test_a_tension_found_again_reinitializes_about_the_last_estimate(arm):
+    core = make_core(arm)
+    with pytest.raises(ValueError, match='not initialized'):
+        core.request(0.0, 1, REINITIALIZE, None)
+    core.request(0.0, 1, INITIALIZE, None)
+    first = core.poll(feed(core, arm, 0.0)).estimate
+    core.request(1.0, 2, REINITIALIZE, None)
+    done = core.poll(feed(core, arm, 1.0))
+    assert done.seq == 2 and done.estimate.reinitialized
+    # The same tip and beta: the hinge stays where the last estimate had it.
+    hinge = np.array([done.estimate.mean[HX], done.estimate.mean[HY]])
+    assert np.hypot(*(hinge - first.hinge)) < 0.01
+    assert abs(done.estimate.mean[PHI] - PHI_TRUE) < math.radians(3.0)
 
 
 def test_the_taut_path_between_steps_measures_a_rotation(arm):

@@ -492,3 +492,28 @@ def test_theta_jumps_are_rare_sudden_and_per_length_peeled():
         share = -math.expm1(-expected)
         assert np.mean(moved) == pytest.approx(share, abs=0.03)
         assert np.mean(turn[moved] ** 2) == pytest.approx(jump ** 2 * expected / share, rel=0.2)
+
+
+def test_reinitialize_about_keeps_the_hinge_and_widens_the_cloud():
+    # The strap slipped 3 cm through the gripper: the tip is 3 cm further out along phi,
+    # the hinge where it was.  The new cloud is consistent with the tip (eq. 6), has r
+    # about the new distance, and is at least as wide as the re-initialization spreads.
+    pf, X = _initialized(seed=3, num_particles=4000)
+    for _ in range(3):
+        pf.update_beta(expected_beta(X))
+        pf.update_tip(tip_position(X))
+    before = pf.estimate()
+    slipped = X.copy()
+    slipped[R] += 0.03
+    tip = tip_position(slipped)
+    pf.reinitialize_about(tip, expected_beta(slipped))
+    after = pf.estimate()
+    assert after.reinitialized and after.num_reinitializations == before.num_reinitializations + 1
+    np.testing.assert_allclose(tip_position(pf.particles), np.tile(tip, (4000, 1)), atol=1e-12)
+    assert np.hypot(*(after.hinge - X[[HX, HY]])) < 0.005
+    assert after.r == pytest.approx(0.13, abs=0.003)
+    assert after.std[R] >= 0.9 * pf.config.reinit_r_std
+    assert after.std[THETA] >= 0.9 * pf.config.reinit_theta_std
+    np.testing.assert_allclose(pf.last_tip, tip)
+    with pytest.raises(InvalidObservation):
+        pf.reinitialize_about((math.nan, 0.0), 0.0)

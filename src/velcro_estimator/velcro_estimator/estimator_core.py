@@ -21,7 +21,9 @@ loop turns a rotation about the estimated hinge while it keeps the strap taut,
 so that path is an arc about the true hinge, and a circle fit to it gives the
 angle actually turned there (``rotation_path_fit``, beyond the paper).
 
-A taut strap stretches (beyond the paper, ``strap_ea``): under the tension T
+A taut strap stretches (beyond the paper, ``strap_ea``, or once the force loop
+has measured it, the EA it identified, :mod:`velcro_estimator.strap_stiffness`):
+under the tension T
 the tip is ``r (1 + T / EA)`` from the hinge, where eqs. (3) and (6) put it at
 ``r``.  The dwell's tip and the path are mapped onto the inextensible strap
 (:func:`velcro_estimator.strap_model.unstretched`, about the estimated hinge),
@@ -48,13 +50,13 @@ import numpy as np
 from velcro_estimator.arm_kinematics import (
     ArmModel, beta_and_tension, largest_sigma, MissingJoint, noise_floor)
 from velcro_estimator.filter_step import (
-    check_updates, filter_step, initialize, StepObservation)
+    check_updates, filter_step, initialize, reinitialize, StepObservation)
 from velcro_estimator.hinge_track import executed_rotation
 from velcro_estimator.params import check_ranges, param
 from velcro_estimator.particle_filter import Estimate, ParticleFilter
 from velcro_estimator.strap_model import Action, unstretched
 
-INITIALIZE, UPDATE = 0, 1
+INITIALIZE, UPDATE, REINITIALIZE = 0, 1, 2
 PATH_RATE = 200.0        # [Hz] tip samples kept for a rotation's path fit
 PATH_SECONDS = 30.0      # [s] the longest primitive whose path is kept whole
 RECENT_SECONDS = 0.5     # [s] samples kept for a dwell that starts before its request arrives
@@ -84,6 +86,9 @@ class EstimatorNodeConfig:
     strap_ea: float = param(4000.0, 'strap axial stiffness EA: tips under tension are mapped '
                             "to the inextensible strap's (0: inextensible, the paper) [N]",
                             low=0.0, high=1e7)
+    use_identified_ea: bool = param(True, 'map with the EA the force loop measured '
+                                    '(/velcro/strap_stiffness) once it arrives; strap_ea is '
+                                    'the guess before that')
     path_sigma: float = param(2e-4, "radial scatter of a taut tip path (the tautness loop's "
                               'tension error over the strap stiffness) [m]', low=1e-6,
                               high=0.01)
@@ -144,6 +149,7 @@ class EstimatorCore:
         self.pending: Optional[Request] = None
         self.dropped = {'wrench': 0, 'joint_state': 0}
         self.last_seq = 0
+        self.strap_ea = float(config.strap_ea)     # the mapping's EA (see on_strap_ea)
         # Taut tips while no step is pending (a primitive executes), for the rotation's
         # path fit; at most PATH_RATE per second, the last PATH_SECONDS.
         self._path: Deque[np.ndarray] = deque(maxlen=int(PATH_RATE * PATH_SECONDS))
@@ -160,6 +166,20 @@ class EstimatorCore:
         except MissingJoint:
             self.dropped['joint_state'] += 1
             return False
+        return True
+
+    def on_strap_ea(self, ea: float) -> bool:
+        """
+        Use the EA [N] the force loop identified for the stretch mapping; False if ignored.
+
+        Ignored with ``strap_ea`` 0 (an inextensible strap, the paper's) or
+        ``use_identified_ea`` off, and for a value that is not a finite EA > 0.
+        """
+        ea = float(ea)
+        if self.config.strap_ea <= 0.0 or not self.config.use_identified_ea \
+                or not (math.isfinite(ea) and ea > 0.0):
+            return False
+        self.strap_ea = ea
         return True
 
     def on_bias(self, frame: str, force: Sequence[float]) -> None:
@@ -217,12 +237,12 @@ class EstimatorCore:
     def request(self, now: float, seq: int, mode: int, action: Optional[Action],
                 updates: Sequence[str] = (), run_theta_estimator: bool = False) -> None:
         """Start the dwell of a filter step from ``now`` [s] on (replaces a pending one)."""
-        if mode not in (INITIALIZE, UPDATE):
+        if mode not in (INITIALIZE, UPDATE, REINITIALIZE):
             raise ValueError(f'unknown FilterStep mode {mode!r}')
         if mode == UPDATE and action is None:
             raise ValueError('an UPDATE needs the executed action')
-        if mode == UPDATE and not self.pf.initialized:
-            raise ValueError('UPDATE before INITIALIZE: the filter is not initialized')
+        if mode != INITIALIZE and not self.pf.initialized:
+            raise ValueError(f'mode {mode} before INITIALIZE: the filter is not initialized')
         path = list(self._path)
         self._path.clear()
         self.pending = Request(seq=int(seq), mode=mode, action=action,
@@ -275,11 +295,11 @@ class EstimatorCore:
         action = request.action
         before = self.pf.last_tip if self.pf.initialized else None
         path = np.reshape(request.path, (-1, 3))
-        if cfg.strap_ea > 0.0:
+        if self.strap_ea > 0.0:
             hinge = self.pf.estimate().hinge if self.pf.initialized else \
                 tip + self.pf.config.prior_r_mean * np.array([math.cos(beta), math.sin(beta)])
-            tip = unstretched(tip, hinge, tension, cfg.strap_ea)
-            path = np.column_stack((unstretched(path[:, :2], hinge, path[:, 2], cfg.strap_ea),
+            tip = unstretched(tip, hinge, tension, self.strap_ea)
+            path = np.column_stack((unstretched(path[:, :2], hinge, path[:, 2], self.strap_ea),
                                     path[:, 2]))
             if request.mode == UPDATE and action.is_peeling and taut and before is not None:
                 action = Action.peel(*beta_and_tension(tip - before))   # its angle and length
@@ -295,6 +315,8 @@ class EstimatorCore:
                               peel_tension=peel_tension)
         if request.mode == INITIALIZE:
             initialize(self.pf, obs)
+        elif request.mode == REINITIALIZE:
+            reinitialize(self.pf, obs)
         else:
             filter_step(self.pf, action, request.updates,
                         request.run_theta_estimator, obs)

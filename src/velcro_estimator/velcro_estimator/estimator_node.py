@@ -4,7 +4,8 @@ The estimator node: the particle filter on the wrist wrench and the joint states
 
 Subscribes ``/force_torque_sensor_broadcaster/wrench`` (WrenchStamped) and
 ``/joint_states`` (sensor QoS: reliable and best-effort publishers both work),
-``/velcro/wrench_bias`` (the force loop's tare) and ``/velcro/filter_step``
+``/velcro/wrench_bias`` (the force loop's tare), ``/velcro/strap_stiffness``
+(the EA the force loop measured, for the stretch mapping) and ``/velcro/filter_step``
 (the planner's request after each primitive).  Publishes
 ``/velcro/estimate`` (PeelingEstimate, reliable + transient local like
 amcl_pose), ``/velcro/particle_cloud`` (best effort) and
@@ -30,11 +31,12 @@ from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 from velcro_estimator import conversions
 from velcro_estimator.arm_kinematics import ArmModel
 from velcro_estimator.estimator_core import (
-    DwellTimeout, EstimatorCore, EstimatorNodeConfig, INITIALIZE)
+    DwellTimeout, EstimatorCore, EstimatorNodeConfig, INITIALIZE, UPDATE)
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.particle_filter import FilterConfig, InvalidObservation, ParticleFilter
 from velcro_estimator.ros_params import declare_config
@@ -73,6 +75,7 @@ class EstimatorNode(Node):
                                  qos_profile_sensor_data, raw=True)
         self._joint_state: Optional[bytes] = None    # the newest, not decoded yet
         self.create_subscription(WrenchStamped, '/velcro/wrench_bias', self._on_bias, LATCHED)
+        self.create_subscription(Float64, '/velcro/strap_stiffness', self._on_stiffness, LATCHED)
         self.create_subscription(FilterStep, '/velcro/filter_step', self._on_step, RELIABLE)
         self.create_service(Trigger, '~/reinitialize', self._on_reinitialize)
         self.create_timer(TIMEOUT_PERIOD, self._poll)
@@ -113,10 +116,14 @@ class EstimatorNode(Node):
         with self.lock:
             self.core.on_bias(msg.header.frame_id, (f.x, f.y, f.z))
 
+    def _on_stiffness(self, msg: Float64) -> None:
+        with self.lock:
+            self.core.on_strap_ea(msg.data)
+
     def _on_step(self, msg: FilterStep) -> None:
         try:
-            action = (None if msg.mode == INITIALIZE
-                      else conversions.action_from_primitive(msg.primitive))
+            action = (conversions.action_from_primitive(msg.primitive)
+                      if msg.mode == UPDATE else None)
             with self.lock:
                 if msg.mode == INITIALIZE:
                     self.core.pf = ParticleFilter(self.filter_config, self.core.pf.rng)

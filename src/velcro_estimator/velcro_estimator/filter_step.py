@@ -102,3 +102,11 @@ def initialize(pf: ParticleFilter, obs: StepObservation) -> Estimate:
         raise ValueError('the filter initializes only from a taut strap (pretension first)')
     pf.initialize(np.asarray(obs.tip, dtype=float), float(obs.beta))
     return pf.estimate()
+
+
+def reinitialize(pf: ParticleFilter, obs: StepObservation) -> Estimate:
+    """Re-draw ``pf`` about its last estimate from a taut observation (a tension found again)."""
+    if not obs.taut:
+        raise ValueError('the filter re-initializes only from a taut strap (search first)')
+    pf.reinitialize_about(np.asarray(obs.tip, dtype=float), float(obs.beta))
+    return pf.estimate()

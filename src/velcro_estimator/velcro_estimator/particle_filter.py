@@ -620,6 +620,45 @@ class ParticleFilter:
         self._reset_episode_state()
         self._last_tip = tip.copy()
 
+    def reinitialize_about(self, tip, beta) -> None:
+        """
+        Re-draw the particles about the last estimate, widened, from a new taut tip and beta.
+
+        After a tension lost away from the strap's end and found again by a pull
+        along the strap (the strap slipped in the gripper, or went slack further
+        than the force loop's pull-out): the hinge has not moved, but the tip has.
+        phi ~ beta - pi + N(0, sigma_beta^2) as at ``initialize``, r about the
+        distance from the tip to the mean hinge, and theta about its mean, both
+        with the cloud's spread widened by the ``reinit_*`` spreads in quadrature;
+        H = tip - r u(phi) (eq. 6).  The surface history (theta estimator, hinge
+        track) is kept: the strap lies where it lay.
+        """
+        self._require()
+        tip = _finite_tip(tip)
+        beta = _finite_scalar(beta, 'beta')
+        cfg = self.config
+        rng = self.rng
+        est = self.estimate()
+        n = cfg.num_particles
+        r_mean = float(np.hypot(*(tip - est.hinge)))
+        r_std = float(np.linalg.norm([est.std[HX], est.std[HY], est.std[R], cfg.reinit_r_std]))
+        theta_std = math.hypot(est.std[THETA], cfg.reinit_theta_std)
+        X = np.empty((n, STATE_DIM), order='F')
+        phi = wrap_angle(beta - math.pi + cfg.sigma_beta * rng.standard_normal(n))
+        r = np.maximum(r_mean + r_std * rng.standard_normal(n), cfg.prior_r_min)
+        X[:, PHI] = phi
+        X[:, R] = r
+        X[:, HX] = tip[0] - r * np.cos(phi)
+        X[:, HY] = tip[1] - r * np.sin(phi)
+        X[:, THETA] = wrap_angle(est.mean[THETA] + theta_std * rng.standard_normal(n))
+        self._X = X
+        self._diverged = False
+        self._reinitialized = True
+        self._num_reinit += 1
+        self._peeled_since_tip = True
+        self._peeled_since_track = True
+        self._last_tip = tip.copy()
+
     def set_particles(self, X) -> None:
         """Replace the particles by a finite (N, 5) array (tests, warm starts)."""
         X = np.array(X, dtype=float, order='F')

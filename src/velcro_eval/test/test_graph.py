@@ -91,6 +91,23 @@ def test_graph_peels_a_strap_without_ground_truth(tmp_path, name, offset, guard)
     assert 'no particle cloud' not in planner_log and 'refused' not in planner_log
 
 
+def test_graph_peels_a_constant_strength_soft_strap_it_was_not_told_about(tmp_path):
+    """A strap off the paper's model: 5 N whatever the peel angle, a 2000 N/m spring."""
+    cell = HERE.parents[2] / 'config' / 'cells' / 'constant_soft_strap.yaml'
+    truth = f'/test_private/truth_{os.getpid()}_soft'
+    result = run_demo(tmp_path, domain_env(3), '--scenario', str(SCENARIOS), '--name',
+                      'short_flat', '--truth-topic', truth, '--params', str(cell))
+    # Success is the truth's too: the strap came off at its 30 cm, out of the zone.
+    assert result['success'], result['output'][-3000:]
+    assert result['true_peeled_m'] == pytest.approx(0.30, abs=1e-6)
+    check_sane(result)
+    # strap_ea stayed at its 4000 N guess; the force loop measured the spring instead,
+    # an equivalent EA = k r of 200-600 N over r = 0.1-0.3 m (2000 N/m, within 30 %).
+    assert 0.7 * 200.0 < result['measured_strap_ea_n'] < 1.3 * 600.0
+    assert result['rotation_taut_fraction'] >= 0.9
+    assert result['max_tension_n'] < 30.0
+
+
 def test_sim_swap_with_another_arm_publisher(tmp_path):
     """Estimator, planner and force loop against fake_arm.py, a different plane and tool."""
     params = tmp_path / 'my_arm.yaml'
@@ -111,7 +128,9 @@ def test_sim_swap_with_another_arm_publisher(tmp_path):
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                            start_new_session=True)
     try:
-        result = run_demo(tmp_path, env, '--no-sim', '--params', str(params))
+        # fake_arm.py's strap is 30 cm long: the user says so, or its end is no success.
+        result = run_demo(tmp_path, env, '--no-sim', '--params', str(params),
+                          '--strap-length', '0.3')
     finally:
         os.killpg(arm.pid, signal.SIGINT)
         try:

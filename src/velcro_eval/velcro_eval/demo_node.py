@@ -11,7 +11,9 @@ Usage::
 
 Starts the sim, force loop, estimator and planner as separate processes
 (:mod:`velcro_eval.graph`), sends one ``PeelEpisode`` goal, prints progress
-and the result, and exits 0 on success.  With the sim, success means the
+and the result, and exits 0 on success.  The planner claims success only when
+the strap let go in a peel at its known length (``--strap-length``, default the
+simulated strap's).  With the sim, success means the
 planner reports success *and* the ground truth agrees (the strap is off and
 phi - theta never entered the forbidden zone); E is the true energy cost the
 sim integrates.  ``--no-sim`` peels against whatever arm publishes the
@@ -43,6 +45,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import (
     qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy)
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 from velcro_estimator.strap_model import wrap_angle
 from velcro_eval.graph import Graph
 from velcro_msgs.action import PeelEpisode
@@ -65,8 +68,15 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
     source.add_argument('--scenario', help='scenario file (velcro_sim format)')
     source.add_argument('--name', help='scenario name in --scenario')
     parser.add_argument('--method', default='pf_heuristic', choices=('pf_heuristic', 'full_obs'))
+    parser.add_argument('--strap-length', type=float, metavar='M',
+                        help="the strap's length the planner judges its end by [m] (default: "
+                        "the simulated strap's; --no-sim: the planner's strap_length "
+                        'parameter); negative: unknown')
     parser.add_argument('--no-sim', action='store_true', help='peel with an arm already running')
     parser.add_argument('--params', help='ROS 2 parameter file for every node (--no-sim: needed)')
+    parser.add_argument('--skip-reach-check', action='store_true',
+                        help='--no-sim: peel without first checking that the arm reaches the '
+                        "strap's whole worst-case tip path (velcro_controller.reach)")
     parser.add_argument('--json', help='write the result as JSON here')
     parser.add_argument('--plot', help='write the true and estimated hinge tracks (PNG) here')
     parser.add_argument('--timeout', type=float, default=300.0, help='episode wall-time limit [s]')
@@ -105,12 +115,14 @@ class Monitor:
         self.pairs: List[tuple] = []
         self.sensors = {'joint_states': 0, 'wrench': 0}
         self.kinds: Dict[int, int] = {}       # FilterStep seq -> primitive type
+        self.last_joint_state = None          # (names, positions): the reach check's start
+        self.strap_ea: Optional[float] = None   # the force loop's measured EA [N]
+        node.create_subscription(Float64, '/velcro/strap_stiffness', self._on_stiffness, LATCHED)
         node.create_subscription(PeelingEstimate, '/velcro/estimate', self._on_estimate, LATCHED)
         node.create_subscription(FilterStep, '/velcro/filter_step', self._on_step, RELIABLE)
         # Only to see that the arm is up; dropped once it is (they arrive at 500 Hz).
         self.sensor_subs = [
-            node.create_subscription(JointState, '/joint_states',
-                                     lambda _: self._count('joint_states'),
+            node.create_subscription(JointState, '/joint_states', self._on_joint_state,
                                      qos_profile_sensor_data),
             node.create_subscription(WrenchStamped, '/force_torque_sensor_broadcaster/wrench',
                                      lambda _: self._count('wrench'), qos_profile_sensor_data)]
@@ -152,6 +164,13 @@ class Monitor:
     def _count(self, key: str) -> None:
         self.sensors[key] += 1
 
+    def _on_stiffness(self, msg: Float64) -> None:
+        self.strap_ea = float(msg.data)
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        self.last_joint_state = (list(msg.name), list(msg.position))
+        self._count('joint_states')
+
     def _on_truth(self, msg: StrapState) -> None:
         with self.lock:
             self.truths.append(msg)
@@ -169,7 +188,8 @@ class Monitor:
             truths = list(self.truths)
         out: Dict[str, Any] = {'hinge_rmse_m': None, 'theta_rmse_deg': None,
                                'max_tension_n': None, 'true_cost': None,
-                               'truth_finished': None, 'truth_forbidden': None}
+                               'truth_finished': None, 'truth_forbidden': None,
+                               'true_peeled_m': None}
         if pairs:
             dh = [math.hypot(e.hinge_x - t.hinge_x, e.hinge_y - t.hinge_y) for e, t in pairs]
             dth = [wrap_angle(e.theta - t.theta) for e, t in pairs]
@@ -180,6 +200,7 @@ class Monitor:
             out['true_cost'] = self.action_cost()
             out['sim_integrated_cost'] = float(truths[-1].cost)
             out['truth_finished'] = bool(truths[-1].finished)
+            out['true_peeled_m'] = float(truths[-1].peeled_length)
             out['truth_forbidden'] = any(bool(t.forbidden) for t in truths)
         out.update(self._estimate_checks())
         return out
@@ -215,6 +236,34 @@ class Monitor:
     def readers(self, topic: str) -> List[str]:
         """Return the names of the nodes subscribed to ``topic``."""
         return sorted(info.node_name for info in self.node.get_subscriptions_info_by_topic(topic))
+
+
+def _check_reach(args, joint_state) -> None:
+    """Before the first primitive: the arm reaches the strap's worst-case tip path, or stop."""
+    from velcro_controller.reach import check_param_files
+
+    length = _strap_length(args)
+    try:
+        report, _ = check_param_files([args.params], length if length > 0.0 else 0.6,
+                                      joint_state=joint_state)
+    except ValueError as err:
+        raise RuntimeError(f'reach check: {err}') from None
+    if not report.ok:
+        raise RuntimeError(f'reach check: {report.summary()} (--skip-reach-check to peel anyway)')
+    print(f'[demo] reach check: {report.summary()}', flush=True)
+
+
+def _strap_length(args) -> float:
+    """Return the goal's strap length: the option's, else the simulated strap's (0: configured)."""
+    if args.strap_length is not None:
+        return float(args.strap_length) if args.strap_length >= 0.0 else -1.0
+    if args.no_sim:
+        return 0.0
+    from velcro_eval.evaluate import load_scenario_file, make_scenario
+
+    scenario = load_scenario_file(args.scenario)[args.name] if args.scenario \
+        else make_scenario(args.shape, args.seed, args.index)
+    return float(scenario.strap_length)
 
 
 def _sim_params(args) -> Dict[str, Any]:
@@ -294,7 +343,9 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         raise RuntimeError(f'no /joint_states or wrench arriving: {monitor.sensors} samples')
     for subscription in monitor.sensor_subs:
         node.destroy_subscription(subscription)
-    goal = PeelEpisode.Goal(method=args.method)
+    if args.no_sim and not args.skip_reach_check:
+        _check_reach(args, monitor.last_joint_state)
+    goal = PeelEpisode.Goal(method=args.method, strap_length=_strap_length(args))
     future = client.send_goal_async(goal, feedback_callback=lambda fb: _progress(args, fb))
     t_start = time.monotonic()
     if not _spin_until(executor, future.done, time.monotonic() + 30.0, graph):
@@ -312,6 +363,7 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
     # Let the last ground-truth samples arrive.
     _spin_until(executor, lambda: False, time.monotonic() + 0.3, graph)
     episode = result_future.result().result
+    goal_length = goal.strap_length
     if timed_out:
         episode.failure_reason = 'timeout'
     wall = time.monotonic() - t_start
@@ -333,6 +385,12 @@ def _episode(args, node, executor, monitor: Monitor, graph: Graph, wall0: float)
         'non_peeling_steps': int(episode.non_peeling_steps),
         'force_limit_stops': int(episode.force_limit_stops),
         'tension_rises': int(episode.tension_rises),
+        'lost_tension_events': int(episode.lost_tension_events),
+        'measured_strap_ea_n': monitor.strap_ea,
+        'recoveries': int(episode.recoveries),
+        'strap_length_m': float(goal_length) if goal_length > 0.0 else None,
+        'peeled_length_m': float(episode.peeled_length),
+        'true_peeled_m': metrics['true_peeled_m'],
         'rotation_taut_fraction': float(episode.rotation_taut_fraction),
         'method': args.method, 'startup_s': t_start - wall0,
         'sim_integrated_cost': metrics.get('sim_integrated_cost'),
@@ -392,7 +450,12 @@ def main(argv: Optional[List[str]] = None) -> int:
           f"hinge RMSE={_fmt(out['hinge_rmse_m'], 100, 'cm')} "
           f"theta RMSE={_fmt(out['theta_rmse_deg'], 1, 'deg')} "
           f"max tension={_fmt(out['max_tension_n'], 1, 'N')} "
-          f"rotations taut={100 * out['rotation_taut_fraction']:.1f} %", flush=True)
+          f"rotations taut={100 * out['rotation_taut_fraction']:.1f} % "
+          f"peeled={_fmt(out['peeled_length_m'], 100, 'cm')} (estimate) "
+          f"{_fmt(out['true_peeled_m'], 100, 'cm')} (truth) of "
+          f"{_fmt(out['strap_length_m'], 100, 'cm')} "
+          f"lost tension={out['lost_tension_events']} (found again {out['recoveries']})",
+          flush=True)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(out, indent=2) + '\n', encoding='utf-8')

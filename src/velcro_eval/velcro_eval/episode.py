@@ -11,7 +11,9 @@ filter updates the planner asked for (F1 beta, F2 tip, auxiliary theta
 estimator + F3), and adds the energy cost E of eq. (9) integrated along the
 *true* motion path (``strap_model.path_cost``, paper units).
 
-Termination: success when the whole strap is peeled; failure reasons
+Termination: success when the whole strap is peeled (judged as the robot
+judges it, :func:`velcro_controller.peeling_loop.end_verdict`: the strap came
+off in a peel with the estimated peeled length at its length); failure reasons
 ``'forbidden_zone'`` (true ``phi - theta`` < 5 deg or > 175 deg after a peeling
 action, Sec. IV-C, including the action that detaches the strap's end),
 ``'max_steps'``, ``'slack'`` (an action leaves the tip closer to the hinge than
@@ -345,8 +347,9 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
             noise = 1.0 + config.tension_noise * float(rngs['strap'].standard_normal())
             tension = max(noise, 0.0) * law.peel_force(
                 float(wrap_angle(truth[PHI] - truth[THETA])), float(truth[R]))
-        return Outcome(finished=finished, slack=slack, tension=tension,
-                       path=np.asarray(motion.path), truth=truth)
+        # The kinematic strap comes off only where the hinge reaches its end, in a peel.
+        return Outcome(finished=finished, released=finished and action.s == 0, slack=slack,
+                       tension=tension, path=np.asarray(motion.path), truth=truth)
 
     def estimate(plan, outcome: Outcome) -> Belief:
         obs = sim.observe()
@@ -398,7 +401,7 @@ def run_episode(scenario, method: str, rngs: Dict[str, np.random.Generator],
                       max_divergences=config.max_divergences,
                       tension_rise=config.tension_rise if config.tension else 0.0,
                       forbidden_margin_deg=config.planner.forbidden_margin_deg,
-                      weights=config.weights)
+                      weights=config.weights, strap_length=float(scenario.strap_length))
     out = run_loop(planner, execute, estimate if use_pf else None, begin, loop, on_step)
     guard = getattr(planner, 'guard_stats', None)
     result = EpisodeResult(

@@ -28,19 +28,19 @@ import json
 import math
 import sys
 import time
-from typing import Any, Dict, List, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 from velcro_controller import conversions
 from velcro_controller.force_loop import (
     ForceLoop, ForceLoopConfig, Goal, JointSample, NON_PEELING, PEELING, PRETENSION,
     WrenchSample)
-from velcro_controller.peeling_loop import Belief, Outcome, run_loop
+from velcro_controller.peeling_loop import Belief, Outcome, run_loop, search_direction
 from velcro_controller.planner import HeuristicPlanner, PlannerConfig
 from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator import params
 from velcro_estimator.estimator_core import (
-    EstimatorCore, EstimatorNodeConfig, INITIALIZE, UPDATE)
+    EstimatorCore, EstimatorNodeConfig, INITIALIZE, REINITIALIZE, UPDATE)
 from velcro_estimator.geometry import GeometryConfig
 from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
 from velcro_estimator.strap_model import HX, HY, path_cost, THETA, wrap_angle
@@ -70,7 +70,8 @@ class GraphSim:
     """The four nodes' cores on one clock (see the module docstring)."""
 
     def __init__(self, shape: str, seed: int, index: int, extra: Sequence[str] = (),
-                 delay: int = 2, overhead: float = 0.03) -> None:
+                 delay: int = 2, overhead: float = 0.03, placement: str = 'fit',
+                 strap_length: Optional[float] = None) -> None:
         from velcro_eval.evaluate import make_scenario
         from velcro_eval.placement import episode_tips, fit_placement
 
@@ -79,10 +80,15 @@ class GraphSim:
         def files(own: str) -> List[str]:
             return [str(folder / GEOMETRY_FILE), str(folder / own)] + list(extra)
 
-        origin, rpy, _ = fit_placement(episode_tips(make_scenario(shape, seed, index), seed,
-                                                    shape, index))
-        self.geometry = _load(GeometryConfig, files('sim.yaml'), 'velcro_sim',
-                              plane_origin=list(origin), plane_rpy=list(rpy))
+        if placement == 'fit':
+            origin, rpy, _ = fit_placement(episode_tips(make_scenario(shape, seed, index), seed,
+                                                        shape, index))
+            plane = {'plane_origin': list(origin), 'plane_rpy': list(rpy)}
+        elif placement == 'params':
+            plane = {}               # the strap plane of the parameter files
+        else:
+            raise ValueError(f"placement must be 'fit' or 'params', got {placement!r}")
+        self.geometry = _load(GeometryConfig, files('sim.yaml'), 'velcro_sim', **plane)
         self.sim_config = _load(SimNodeConfig, files('sim.yaml'), 'velcro_sim', shape=shape,
                                 seed=seed, index=index)
         self.loop_config = _load(ForceLoopConfig, files('force_loop.yaml'), 'velcro_force_loop')
@@ -91,7 +97,11 @@ class GraphSim:
         self.planner_config = _load(PlannerConfig, files('planner.yaml'), 'velcro_planner')
         self.planner_settings = _load(PlannerNodeConfig, files('planner.yaml'),
                                       'velcro_planner')
-        self.world = SimWorld(self.sim_config, self.geometry, select_scenario(self.sim_config))
+        self.scenario = select_scenario(self.sim_config)
+        # The PeelEpisode goal's: the demo's user knows the strap (negative: unknown).
+        self.strap_length = self.scenario.strap_length if strap_length is None \
+            else float(strap_length)
+        self.world = SimWorld(self.sim_config, self.geometry, self.scenario)
         arm = self.world.arm_model
         self.loop = ForceLoop(self.loop_config, arm)
         pf_seed = None if self.settings.seed < 0 else self.settings.seed
@@ -106,7 +116,7 @@ class GraphSim:
         self.estimates: List[np.ndarray] = []
         self.kinds: List[int] = []
         self.max_tension = 0.0
-        self.rotation_cycles = 0       # of the rotations that did not end detached
+        self.rotation_cycles = 0       # of the rotations that did not end released
         self.rotation_taut = 0
         self._turn = [0, 0]            # the running rotation's cycles, taut ones
 
@@ -152,7 +162,9 @@ class GraphSim:
         while self.now < limit:
             out = self.tick()
             if out.result is not None:
-                if not out.result.detached:          # as the planner node counts them
+                if self.loop.stiffness.identified:   # /velcro/strap_stiffness
+                    self.estimator.on_strap_ea(self.loop.strap_ea)
+                if not out.result.released:          # as the planner node counts them
                     self.rotation_cycles += self._turn[0]
                     self.rotation_taut += self._turn[1]
                 return out.result
@@ -207,11 +219,24 @@ class GraphSim:
                 belief['last'] = self.filter_step(seq[0], UPDATE, plan)
                 return belief['last']
 
+            def recover(last, outcome):
+                # As the planner node: a pull along the strap, then REINITIALIZE.
+                hinge = np.asarray(last.estimate.mean)[[HX, HY]]
+                alpha = search_direction(hinge, outcome.info.tip)
+                found = self.primitive(Goal(PRETENSION, alpha=alpha,
+                                            distance=settings.lost_tension_search), tare=True)
+                if not (found.success and found.taut):
+                    return None
+                seq[0] += 1
+                belief['last'] = self.filter_step(seq[0], REINITIALIZE)
+                return belief['last']
+
             config = self.planner_config
-            loop = settings.loop_config(config.forbidden_margin_deg)
+            loop = settings.loop_config(config.forbidden_margin_deg, None,
+                                        self.strap_length)
             try:
                 out = run_loop(HeuristicPlanner(config, np.random.default_rng(settings.seed)),
-                               execute, estimate, belief['last'], loop)
+                               execute, estimate, belief['last'], loop, recover=recover)
                 reason = '' if out.success else out.reason
             except EpisodeTimeout as err:
                 reason = str(err)
@@ -220,7 +245,8 @@ class GraphSim:
     def _summary(self, reason: str, out, compute_s: float) -> Dict[str, Any]:
         strap = self.world.strap
         truth_ok = bool(strap.finished) and not bool(strap.forbidden)
-        success = not reason and truth_ok
+        claimed = not reason
+        success = claimed and truth_ok
         if not reason and not success:
             reason = 'forbidden_zone' if strap.forbidden else 'not_finished'
         truths = np.array(self.truths).reshape(-1, 5)
@@ -238,6 +264,12 @@ class GraphSim:
         rms = (lambda e: float(np.sqrt(np.mean(e ** 2))) if len(e) else float('nan'))
         return {
             'success': success, 'reason': reason or 'success', 'cost': cost,
+            # The planner said success where the truth disagrees: what must never happen.
+            'false_success': claimed and not truth_ok,
+            'peeled_m': float(strap.true_state()[4]),
+            'strap_length_m': float(self.scenario.strap_length),
+            'lost_tension': int(out.lost_tension) if out is not None else 0,
+            'recoveries': int(out.recoveries) if out is not None else 0,
             'steps': int(out.steps) if out is not None else 0, 'wall_s': self.now,
             'force_limit_stops': int(out.force_limit_stops) if out is not None else 0,
             'tension_rises': int(out.tension_rises) if out is not None else 0,
@@ -264,6 +296,13 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--delay', type=int, default=2, help='command delay [control cycles]')
     p.add_argument('--overhead', type=float, default=0.03,
                    help='hold between an estimate and the next primitive [s]')
+    p.add_argument('--placement', choices=('fit', 'params'), default='fit',
+                   help="the strap plane: 'fit' places it in the UR5's reach per "
+                   "configuration (velcro_eval.placement); 'params': the parameter files' "
+                   'plane_origin / plane_rpy')
+    p.add_argument('--strap-length', type=float, default=None, metavar='M',
+                   help="the strap length the planner is told [m] (default: the scenario's; "
+                   'negative: unknown)')
     p.add_argument('--json', metavar='OUT', help='write the per-episode results here')
     return p.parse_args(argv)
 
@@ -274,7 +313,8 @@ def main(argv=None) -> int:
     rows = []
     for shape in args.shapes.split(','):
         for index in range(args.first, args.first + args.episodes):
-            sim = GraphSim(shape, args.seed, index, args.params, args.delay, args.overhead)
+            sim = GraphSim(shape, args.seed, index, args.params, args.delay, args.overhead,
+                           args.placement, args.strap_length)
             row = dict(shape=shape, seed=args.seed, index=index, **sim.run())
             rows.append(row)
             print(f"{shape} {index}: {'ok  ' if row['success'] else 'FAIL'} {row['reason']:14s} "
@@ -283,12 +323,16 @@ def main(argv=None) -> int:
                   f"{row['theta_rmse_deg']:5.1f} deg max T {row['max_tension_n']:5.1f} N "
                   f"rotations taut {row['rotation_taut_fraction'] or 0:.3f} "
                   f"force-limit stops {row['force_limit_stops']} "
-                  f"tension rises {row['tension_rises']} "
+                  f"tension rises {row['tension_rises']} lost tension {row['lost_tension']} "
+                  f"peeled {100 * row['peeled_m']:.1f} of {100 * row['strap_length_m']:.0f} cm"
+                  f"{' FALSE SUCCESS' if row['false_success'] else ''} "
                   f"({row['compute_s']:.0f} s)", flush=True)
     for shape in args.shapes.split(','):
         mine = [r for r in rows if r['shape'] == shape]
         ok = [r for r in mine if r['success']]
-        print(f'{shape}: eta {100 * len(ok) / len(mine):.0f} % of {len(mine)}, E '
+        false = sum(bool(r['false_success']) for r in mine)
+        print(f'{shape}: eta {100 * len(ok) / len(mine):.0f} % of {len(mine)}, '
+              f'false successes {false}, E '
               f"{np.mean([r['cost'] for r in ok]) if ok else float('nan'):.1f}, sim time "
               f"{np.mean([r['wall_s'] for r in mine]):.0f} s")
     if args.json:

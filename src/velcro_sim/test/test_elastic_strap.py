@@ -1,5 +1,5 @@
 # Copyright 2026 Velcro peeling maintainers. Licensed under the Apache License 2.0.
-"""The elastic strap: tension law, Kendall peel law, inextensible limit, slack, cost, seeds."""
+"""The elastic strap: tension laws (EA, spring), peel laws, stick-slip, slack, cost, seeds."""
 
 from dataclasses import replace
 import math
@@ -208,3 +208,153 @@ def test_bad_input_is_rejected():
                      np.random.default_rng(0))
     with pytest.raises(TypeError):
         ElasticStrap(flat(), None, 0)
+
+
+def straight(peeled):
+    """Return a flat strap with ``peeled`` metres peeled, the tip straight up at 90 deg."""
+    return Scenario('flat', (LineSegment(0.65),), initial_peeled=peeled,
+                    initial_phi=math.pi / 2)
+
+
+def excess(strap, s, tip):
+    """Return h(s) = |E - C(s)| - s - F(psi(s), s) c(s) from public views (c: s / EA or 1 / k)."""
+    x, y, theta = strap.surface.pose(s)
+    stretch = math.hypot(tip[0] - x, tip[1] - y) - s
+    force = strap.peel_force(math.atan2(tip[1] - y, tip[0] - x) - theta, s)
+    config = strap.config
+    if config.spring_rate > 0.0:
+        return stretch - force / config.spring_rate
+    return stretch - force * s / config.stiffness
+
+
+def test_defaults_are_the_previous_strap_bit_for_bit():
+    # Regression against the strap before spring_rate, peel_law and stick-slip: every tick's
+    # tension is EA * stretch / r and its peel force Kendall's; the end state equals the one the
+    # previous code computed (bit-identical here; 1e-12 leaves room for brentq across scipy).
+    scenario = generators.generate('arc', np.random.default_rng(3))
+    strap = ElasticStrap(scenario, ElasticStrapConfig(), np.random.default_rng(7))
+    ref = np.random.default_rng(7)
+    k = ref.uniform(0.8, 1.2)
+    phases = ref.uniform(0.0, 2.0 * math.pi, 2)
+    assert strap.strength == k
+    theta = strap.true_state()[2]
+    tip = strap.tip
+    tensions = []
+    for i in range(400):
+        a = theta + math.radians(70.0 + 30.0 * math.sin(i / 150.0))
+        tip = tip + 1e-4 * unit(a)
+        tick = strap.step(tip)
+        s = strap.hinge_s
+        x, y, _ = strap.surface.pose(s)
+        gap = math.hypot(tip[0] - x, tip[1] - y)
+        assert tick.tension == 4000.0 * max(0.0, gap - s) / s
+        u = 2.0 * math.pi * s / 0.08
+        wave = 0.5 * (math.sin(u + phases[0]) + math.sin(u * 1.618033988749895 + phases[1]))
+        psi = math.atan2(tip[1] - strap.hinge[1], tip[0] - strap.hinge[0]) \
+            - strap.surface.pose(s)[2]
+        assert tick.peel_force == pytest.approx(
+            k * (1.0 + 0.1 * wave) * 4.0 / max(1.0 + math.cos(psi), 1e-6), rel=1e-12)
+        tensions.append(tick.tension)
+    assert strap.hinge_s == pytest.approx(0.20353435696175068, rel=1e-12)
+    assert strap.cost == pytest.approx(24.07562523442535, rel=1e-12)
+    assert sum(tensions) == pytest.approx(28328.26399112835, rel=1e-12)
+
+
+@pytest.mark.parametrize('peeled', [0.1, 0.25])
+def test_spring_rate_tension_is_rate_times_stretch_whatever_r(peeled):
+    config = replace(UNIFORM, spring_rate=2000.0)
+    strap = ElasticStrap(straight(peeled), config, np.random.default_rng(0))
+    tick = strap.step(strap.hinge + (peeled + 0.0005) * unit(math.pi / 2))
+    # 2000 N/m * 0.5 mm = 1 N at r = 10 cm and 25 cm, below the 4 N peel force: no peel.
+    assert tick.peeled == 0.0 and tick.taut
+    assert tick.tension == pytest.approx(1.0, rel=1e-9)
+    # EA's law at the same stretch scales with 1 / r: 400 N * 0.5 mm / r.
+    elastic = ElasticStrap(straight(peeled), UNIFORM, np.random.default_rng(0))
+    tick = elastic.step(elastic.hinge + (peeled + 0.0005) * unit(math.pi / 2))
+    assert tick.tension == pytest.approx(400.0 * 0.0005 / peeled, rel=1e-9)
+    assert ElasticStrapConfig().spring_rate == 0.0
+    with pytest.raises(ValueError, match='spring_rate'):
+        ElasticStrapConfig(spring_rate=-1.0)
+
+
+@pytest.mark.parametrize('spring_rate', [0.0, 2000.0], ids=['EA', 'spring'])
+@pytest.mark.parametrize('psi_deg', [45.0, 135.0])
+def test_constant_law_peels_at_tension_equal_to_the_peel_force(spring_rate, psi_deg):
+    # The hinge solve and the tension use the same law: after every peeling tick T = F, and
+    # with the constant law F = G*w = 4 N at any angle.
+    config = replace(UNIFORM, peel_law='constant', spring_rate=spring_rate)
+    strap = ElasticStrap(flat(phi_deg=psi_deg), config, np.random.default_rng(0))
+    ticks = drive(strap, math.radians(psi_deg), 0.03)
+    peeling = [t for t in ticks if t.peeled > 0.0]
+    assert len(peeling) > 100 and strap.hinge_s > 0.1 + 0.01
+    for t in peeling:
+        assert t.peel_force == pytest.approx(4.0, rel=1e-12)
+        assert t.tension == pytest.approx(t.peel_force, rel=1e-6)
+    assert abs(excess(strap, strap.hinge_s, strap.tip)) < 1e-12
+    first = next(i for i, t in enumerate(ticks) if t.peeled > 0.0)
+    assert all(t.tension < 4.0 for t in ticks[:first])
+
+
+def test_table_law_peels_at_the_tabulated_force():
+    table = {'peel_law': 'table', 'peel_table_psi': (0.0, math.radians(60.0), math.pi),
+             'peel_table_factor': (2.0, 2.0, 0.5)}
+    strap = ElasticStrap(flat(phi_deg=60.0), replace(UNIFORM, **table), np.random.default_rng(0))
+    ticks = drive(strap, math.radians(60.0), 0.03)
+    peeling = [t for t in ticks if t.peeled > 0.0]
+    assert peeling
+    psi = math.degrees(strap.relative_angle())
+    expected = 4.0 * (2.0 if psi <= 60.0 else 2.0 - 1.5 * (psi - 60.0) / 120.0)
+    assert peeling[-1].tension == pytest.approx(expected, rel=1e-6)
+
+
+def test_stick_slip_hinge_sticks_and_slips_at_the_first_balance():
+    config = replace(UNIFORM, peel_law='constant', stick_slip_amplitude=0.3,
+                     stick_slip_spacing=0.005)
+    strap = ElasticStrap(flat(), config, np.random.default_rng(2))
+    tip = strap.tip
+    peeling = []
+    for _ in range(1500):
+        s_old = strap.hinge_s
+        tip = tip + 2e-5 * unit(math.pi / 2)
+        tick = strap.step(tip)
+        if tick.peeled > 0.0:
+            peeling.append(tick)
+            # Force balance at the new hinge, and no earlier balance was skipped: h > 0 on a
+            # grid from the old hinge to the new one (the hinge stops at the first root).
+            assert tick.tension == pytest.approx(tick.peel_force, rel=1e-6)
+            grid = np.linspace(s_old, strap.hinge_s, 200)[:-1]
+            assert all(excess(strap, s, tip) > 0.0 for s in grid)
+    assert strap.hinge_s > 0.1 + 5 * 0.005
+    # The tension follows the sawtooth (constant law: F = 4 N * m(s), m in 1 -+ 0.3): it builds
+    # up to near 1.3 * 4 N while the hinge sticks (advancing 0.02 mm a tick with the tip), then
+    # the hinge slips over half a millimetre in one tick and holds early in the next period.
+    tensions = np.array([t.tension for t in peeling])
+    assert tensions.min() < 0.8 * 4.0 and tensions.max() > 1.25 * 4.0
+    assert tensions.max() <= 1.3 * 4.0 + 1e-6
+    slips = [i for i, t in enumerate(peeling) if t.peeled > 4e-4]
+    assert len(slips) >= 5
+    assert all(peeling[i - 1].tension > 1.2 * 4.0 and peeling[i].tension < 0.8 * 4.0
+               for i in slips)
+
+
+def test_a_grip_that_slips_loses_the_tension_and_keeps_the_hinge():
+    # The strap slides 3 cm through the gripper once its hinge reaches 12 cm: the free
+    # part is 3 cm longer, so the taut tip is slack until it is 3 cm further out.
+    config = replace(UNIFORM, grip_slip_at=0.12, grip_slip_length=0.03)
+    strap = ElasticStrap(flat(), config, np.random.default_rng(0))
+    plain = ElasticStrap(flat(), UNIFORM, np.random.default_rng(0))
+    direction = steady_direction(math.pi / 2)
+    while plain.hinge_s < 0.12:
+        for one in (strap, plain):
+            drive(one, direction, 1e-4)
+        if plain.hinge_s < 0.12:
+            assert strap.tension == pytest.approx(plain.tension)     # the same before
+    assert plain.tension > 1.0 and strap.slack and strap.tension == 0.0
+    slipped = strap.hinge_s
+    assert strap.true_state()[4] == pytest.approx(slipped)          # r: the length peeled
+    out = strap.tip - strap.hinge
+    gap = float(np.linalg.norm(out))
+    drive(strap, math.atan2(out[1], out[0]), slipped + 0.03 - gap - 5e-4)
+    assert strap.slack and strap.hinge_s == slipped                 # 0.5 mm short
+    drive(strap, math.atan2(out[1], out[0]), 1e-3)
+    assert strap.taut and strap.tension > 0.0 and strap.hinge_s == slipped

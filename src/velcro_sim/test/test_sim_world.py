@@ -85,6 +85,43 @@ def test_start_configuration_is_checked(arm):
         start_configuration(arm, tip, far)
 
 
+VERTICAL = GeometryConfig(plane_origin=(-0.4, 0.3, 0.0), plane_rpy=(math.pi / 2, 0.0, 0.3),
+                          tool_offset=(0.0, 0.0, 0.16))
+#: A UR5 posture with the shoulder lifted past the back (-221 deg, issue 39's stand-in).
+BACK_POSTURE = tuple(math.radians(v) for v in (-15.0, -221.0, 85.0, -33.0, -58.0, -90.0))
+
+
+@pytest.mark.parametrize('rpy, axis', [((math.pi, 0.0, 0.0), (0.0, 0.0, -1.0)),
+                                       ((math.pi / 2, 0.0, 0.0), (0.0, -1.0, 0.0)),
+                                       ((math.pi / 2, 0.0, math.pi / 2), (1.0, 0.0, 0.0))],
+                         ids=['normal', 'in_plane_down', 'in_plane_along'])
+def test_the_start_tool_orientation_is_relative_to_the_strap_plane(rpy, axis):
+    arm = ArmModel(VERTICAL)
+    config = SimNodeConfig(tool_rotation_rpy=rpy)
+    tip = ElasticStrap(select_scenario(config), None, np.random.default_rng(0)).tip
+    q0 = start_configuration(arm, tip, config)
+    rotation, _ = arm.frame_pose(q0)
+    # The tool axis (z of tool_frame) in the plane frame, and the tip on the strap's.
+    np.testing.assert_allclose(arm.plane.rotation.T @ rotation[:, 2], axis, atol=2e-3)
+    np.testing.assert_allclose(arm.tip_plane(q0), tip, atol=1e-4)
+
+
+def test_the_ik_can_start_from_a_chosen_posture():
+    arm = ArmModel(VERTICAL)
+    config = SimNodeConfig(tool_rotation_rpy=(math.pi / 2, 0.0, math.pi / 2),
+                           use_initial_joints=True, seed_from_initial_joints=True,
+                           initial_joints=BACK_POSTURE)
+    tip = ElasticStrap(select_scenario(config), None, np.random.default_rng(0)).tip
+    q0 = start_configuration(arm, tip, config)
+    np.testing.assert_allclose(arm.tip_plane(q0), tip, atol=1e-4)
+    # The posture of the seed (not moved by whole turns), not the built-in elbow-up one.
+    assert math.degrees(q0[1]) == pytest.approx(-221.0, abs=15.0)
+    default = start_configuration(arm, tip, replace(config, use_initial_joints=False))
+    assert abs(q0[1] - default[1]) > 1.0
+    with pytest.raises(ValueError, match='finite'):
+        SimNodeConfig(tool_rotation_rpy=(0.0, math.nan, 0.0))
+
+
 def test_at_rest_the_sensor_reads_the_bias_and_the_strap_is_slack(arm):
     world = world_for(arm)
     np.testing.assert_allclose(world.tip, world.strap.tip, atol=1e-9)

@@ -17,6 +17,14 @@ averaging cannot remove (gripper compliance, misalignment over a motion). It
 is constant during a motion and redrawn when the tip starts moving after
 having been at rest (speed below ``rest_speed`` for ``rest_duration``): the
 sim cannot see primitives, only motion.
+
+Two optional per-sample errors of the in-plane force (both off by default)
+model noise that follows the pull rather than the sensor axes: a fresh
+direction noise eps ~ N(0, ``direction_noise_std``^2) added to delta (unlike
+delta, dwell averaging of beta, eq. (5), reduces it), and a magnitude noise
+N(0, ``magnitude_noise_std``^2) along the (rotated) force direction. Each is
+drawn only when its std is > 0, so with both off the random stream is that
+of the sensor without them.
 """
 
 from __future__ import annotations
@@ -41,6 +49,11 @@ class FTSensorConfig:
     direction_error_std: float = param(math.radians(1.0), 'in-plane force direction error, '
                                        'redrawn per motion', low=0.0, high=math.radians(45.0),
                                        deg=True)
+    direction_noise_std: float = param(0.0, 'in-plane force direction noise, drawn per sample '
+                                       '(on top of the per-motion error; 0: off)', low=0.0,
+                                       high=math.radians(45.0), deg=True)
+    magnitude_noise_std: float = param(0.0, 'white noise per sample along the in-plane force '
+                                       'direction (0: off) [N]', low=0.0, high=100.0)
     force_bias: Tuple[float, float, float] = param(
         (0.3, -0.2, 0.4), 'constant force bias in the tool frame [N]')
     torque_bias: Tuple[float, float, float] = param(
@@ -113,11 +126,20 @@ class FTSensor:
                 and math.isfinite(dt) and dt >= 0.0):
             raise ValueError('FTSensor.sample needs a finite force, tip speed and dt >= 0')
         self._track_motion(tip_speed, dt)
-        c, s = math.cos(self._delta), math.sin(self._delta)
+        cfg = self.config
+        angle = self._delta
+        if cfg.direction_noise_std > 0.0:
+            angle += float(self._rng.normal(0.0, cfg.direction_noise_std))
+        c, s = math.cos(angle), math.sin(angle)
         rotated = (c * fx - s * fy, s * fx + c * fy)
+        if cfg.magnitude_noise_std > 0.0:
+            extra = float(self._rng.normal(0.0, cfg.magnitude_noise_std))
+            norm = math.hypot(fx, fy)
+            if norm > 0.0:         # no direction to add it along for a zero force
+                rotated = (rotated[0] * (1.0 + extra / norm), rotated[1] * (1.0 + extra / norm))
         force = self._sign * (tool_rotation.T @ self._plane.vector_to_base(rotated))
         torque = np.cross(self._offset, force)
         noise = self._rng.normal(0.0, 1.0, 6)
-        force = force + self._force_bias + self.config.force_noise_std * noise[:3]
-        torque = torque + self._torque_bias + self.config.torque_noise_std * noise[3:]
+        force = force + self._force_bias + cfg.force_noise_std * noise[:3]
+        torque = torque + self._torque_bias + cfg.torque_noise_std * noise[3:]
         return force, torque

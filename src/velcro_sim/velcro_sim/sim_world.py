@@ -14,8 +14,13 @@ the messages, so this module is what the per-tick timing measures.
 scenario is a named one of a scenario file, or the evaluation's generated
 episode ``(shape, seed, index)`` (``generators.episode_scenario``). The start
 configuration is ``velcro_controller.ik.seed_configuration`` for the strap's
-initial tip, or the explicit ``initial_joints``; either must put the tip
-within ``START_TOLERANCE`` of it.
+initial tip with the tool at ``tool_rotation_rpy`` relative to the strap plane
+(default: the tool axis normal to the plane, looking into it; e.g.
+(pi/2, 0, 0) lays the tool axis in the plane, along its -y), or the explicit
+``initial_joints``; either must put the tip within ``START_TOLERANCE`` of it.
+With ``seed_from_initial_joints`` the IK starts from ``initial_joints`` instead
+of its own postures, so that a particular arm posture (elbow, shoulder, wrist
+family) can be chosen for the same tip and tool orientation.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 from velcro_estimator.arm_kinematics import ArmModel
-from velcro_estimator.geometry import GeometryConfig
+from velcro_estimator.geometry import GeometryConfig, rpy_matrix
 from velcro_estimator.params import check_ranges, param
 from velcro_sim import generators
 from velcro_sim.arm_sim import ArmSim, ArmSimConfig
@@ -36,6 +41,8 @@ from velcro_sim.ft_sensor import FTSensor, FTSensorConfig
 from velcro_sim.scenarios import load_scenarios, Scenario
 
 START_TOLERANCE = 1e-3       # m: start configuration's tip vs. the strap's initial tip
+#: ``velcro_controller.ik.DEFAULT_TOOL_ROTATION`` (the tool axis into the plane) as rpy.
+NORMAL_TOOL_RPY = (math.pi, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -61,6 +68,13 @@ class SimNodeConfig:
     use_initial_joints: bool = param(False, 'start at initial_joints instead of the IK seed')
     initial_joints: Tuple[float, ...] = param(
         (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 'start configuration [rad] (with use_initial_joints)')
+    seed_from_initial_joints: bool = param(False, 'with use_initial_joints: start the IK '
+                                           'from initial_joints (a posture) instead of '
+                                           'taking them as they are')
+    tool_rotation_rpy: Tuple[float, float, float] = param(
+        NORMAL_TOOL_RPY, 'start tool orientation relative to the strap plane (fixed-axis '
+        'rpy [rad]; (pi, 0, 0): tool axis normal, into the plane; (pi/2, 0, 0): in the '
+        'plane, along -y)')
     strap: ElasticStrapConfig = param(default_factory=ElasticStrapConfig)
     sensor: FTSensorConfig = param(default_factory=FTSensorConfig)
     arm: ArmSimConfig = param(default_factory=ArmSimConfig)
@@ -75,6 +89,11 @@ class SimNodeConfig:
         if not all(math.isfinite(v) for v in joints):
             raise ValueError(f'SimNodeConfig.initial_joints must be finite, got {joints!r}')
         object.__setattr__(self, 'initial_joints', joints)
+        rpy = tuple(float(v) for v in self.tool_rotation_rpy)
+        if len(rpy) != 3 or not all(math.isfinite(v) for v in rpy):
+            raise ValueError('SimNodeConfig.tool_rotation_rpy must be 3 finite numbers, '
+                             f'got {self.tool_rotation_rpy!r}')
+        object.__setattr__(self, 'tool_rotation_rpy', rpy)
         for name, cls in (('strap', ElasticStrapConfig), ('sensor', FTSensorConfig),
                           ('arm', ArmSimConfig)):
             if not isinstance(getattr(self, name), cls):
@@ -104,18 +123,29 @@ def select_scenario(config: SimNodeConfig, share_dir: Optional[str] = None) -> S
 
 
 def start_configuration(arm: ArmModel, tip, config: SimNodeConfig) -> np.ndarray:
-    """Return q0 whose tip is ``tip`` (2,): IK, or ``initial_joints``; checked by FK."""
+    """
+    Return q0 whose tip is ``tip`` (2,): IK, or ``initial_joints``; checked by FK.
+
+    The IK holds the tool at ``tool_rotation_rpy`` relative to the strap plane
+    and starts from its own postures, or from ``initial_joints`` with
+    ``seed_from_initial_joints``.
+    """
+    seeds = None
     if config.use_initial_joints:
         q0 = np.asarray(config.initial_joints, dtype=float)
         if q0.shape != (arm.dof,):
             raise ValueError(f'initial_joints has {q0.size} values, the arm {arm.dof} joints')
-    else:
+        seeds = (q0,)
+    if not config.use_initial_joints or config.seed_from_initial_joints:
         try:
             from velcro_controller.ik import seed_configuration
         except ImportError as err:
             raise ValueError('velcro_controller.ik is not available; set use_initial_joints '
                              f'and initial_joints ({err})') from None
-        q0 = np.asarray(seed_configuration(arm, np.asarray(tip, dtype=float)), dtype=float)
+        rotation = None if config.tool_rotation_rpy == NORMAL_TOOL_RPY \
+            else rpy_matrix(config.tool_rotation_rpy)     # None: ik's own, bit for bit
+        q0 = np.asarray(seed_configuration(arm, np.asarray(tip, dtype=float), rotation,
+                                           seeds=seeds), dtype=float)
     error = float(np.linalg.norm(arm.tip_plane(q0) - np.asarray(tip, dtype=float)))
     if not math.isfinite(error) or error > START_TOLERANCE:
         raise ValueError(f'start configuration {q0.tolist()} puts the tip {error:.4g} m from '

@@ -1,0 +1,16 @@
+# A vertical strap plane with the tool axis lying in it (issue 39's UR5 stand-in):
+# python -m velcro_eval.loop_sim --placement params --params config/cells/vertical_in_plane.yaml
+# The plane's x axis (along the strap) is horizontal, its y axis (the free side) points up;
+# the tool's z axis (and the 16 cm tool offset) points down the plane (-y), its x along the
+# strap. The arm follows its commands rate-limited at 1 rad/s, without a first-order lag.
+/**:
+  ros__parameters:
+    tool_offset: [0.0, 0.0, 0.16]
+    plane_origin: [-0.4, 0.3, 0.0]
+    plane_rpy: [1.5707963267948966, 0.0, 0.3]
+velcro_sim:
+  ros__parameters:
+    tool_rotation_rpy: [1.5707963267948966, 0.0, 0.0]
+    arm:
+      velocity_scale: 0.31746   # 1 rad/s of the UR5's 3.15 rad/s
+      time_constant: 0.0        # rate-limited, no first-order lag
