@@ -772,9 +772,12 @@ class ForceLoop:
 
     def _pretension_cycle(self, now: float, t: float, tension: float) -> CycleOutput:
         cfg = self.config
-        if self._raw_tension > self.taut_threshold:
-            # Pulled taut along alpha, nothing peels yet: an elastic loading window.
+        if tension > self.taut_threshold:
+            # Pulled taut along alpha, nothing peels yet: an elastic loading window, the
+            # last unbroken run over the threshold (noise may cross it while still slack).
             self._load_elastic(np.array([math.cos(self._goal.alpha), math.sin(self._goal.alpha)]))
+        else:
+            self._elastic, self._elastic_dir = [], None
         self._above = self._above + 1 if tension >= cfg.target_tension else 0
         if self._above * cfg.dt >= cfg.pretension_hold:
             self._identify(max(self.arm.geometry.initial_peeled, 0.01))

@@ -21,7 +21,7 @@ def test_the_slope_of_a_noisy_spring_is_measured():
 def test_windows_that_cannot_tell_give_nothing():
     x = np.linspace(0.0, 1e-3, 20)
     assert elastic_slope(x, 0.2 + 100.0 * x, min_span=0.5) is None        # 0.1 N span
-    assert elastic_slope(x[:5], 1000.0 * x[:5], min_span=0.0) is None      # too few
+    assert elastic_slope(x[:4], 1000.0 * x[:4], min_span=0.0) is None      # too few
     assert elastic_slope(x, 3.0 - 2000.0 * x, min_span=0.5) is None        # unloading
     flat = np.where(x < 5e-4, 2000.0 * x, 1.0)                             # then it peeled
     plateau = np.concatenate([flat, np.full(60, 1.0)])

@@ -30,7 +30,7 @@ EA_RANGE = (1.0, 1e7)
 
 
 def elastic_slope(travel: Sequence[float], tension: Sequence[float], min_span: float,
-                  min_samples: int = 8, min_r2: float = 0.8) -> Optional[float]:
+                  min_samples: int = 5, min_r2: float = 0.6) -> Optional[float]:
     """
     Return dT/dx [N/m] of an elastic loading window, or None when it cannot tell.
 
