@@ -96,14 +96,14 @@ def test_graph_peels_a_constant_strength_soft_strap_it_was_not_told_about(tmp_pa
     cell = HERE.parents[2] / 'config' / 'cells' / 'constant_soft_strap.yaml'
     truth = f'/test_private/truth_{os.getpid()}_soft'
     result = run_demo(tmp_path, domain_env(3), '--scenario', str(SCENARIOS), '--name',
-                      'short_flat', '--truth-topic', truth, '--params', str(cell))
-    # Success is the truth's too: the strap came off at its 30 cm, out of the zone.
+                      'shorter_flat', '--truth-topic', truth, '--params', str(cell))
+    # Success is the truth's too: the strap came off at its 20 cm, out of the zone.
     assert result['success'], result['output'][-3000:]
-    assert result['true_peeled_m'] == pytest.approx(0.30, abs=1e-6)
+    assert result['true_peeled_m'] == pytest.approx(0.20, abs=1e-6)
     check_sane(result)
     # strap_ea stayed at its 4000 N guess; the force loop measured the spring instead,
-    # an equivalent EA = k r of 200-600 N over r = 0.1-0.3 m (2000 N/m, within 30 %).
-    assert 0.7 * 200.0 < result['measured_strap_ea_n'] < 1.3 * 600.0
+    # an equivalent EA = k r of 200-400 N over r = 0.1-0.2 m (2000 N/m, within 30 %).
+    assert 0.7 * 200.0 < result['measured_strap_ea_n'] < 1.3 * 400.0
     assert result['rotation_taut_fraction'] >= 0.9
     assert result['max_tension_n'] < 30.0
 

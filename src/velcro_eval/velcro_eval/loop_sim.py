@@ -41,11 +41,15 @@ from velcro_controller.planner_config import PlannerNodeConfig
 from velcro_estimator import params
 from velcro_estimator.estimator_core import (
     EstimatorCore, EstimatorNodeConfig, INITIALIZE, REINITIALIZE, UPDATE)
-from velcro_estimator.geometry import GeometryConfig
+from velcro_estimator.geometry import GeometryConfig, rpy_matrix
 from velcro_estimator.particle_filter import FilterConfig, ParticleFilter
 from velcro_estimator.strap_model import HX, HY, path_cost, THETA, wrap_angle
 from velcro_eval.graph import config_dir, GEOMETRY_FILE
 from velcro_sim.sim_world import select_scenario, SimNodeConfig, SimWorld
+
+
+#: Where the strap plane goes: fitted horizontal, fitted vertical, or the parameter files'.
+PLACEMENTS = ('fit', 'vertical', 'params')
 
 
 class EpisodeTimeout(RuntimeError):
@@ -73,21 +77,31 @@ class GraphSim:
                  delay: int = 2, overhead: float = 0.03, placement: str = 'fit',
                  strap_length: Optional[float] = None) -> None:
         from velcro_eval.evaluate import make_scenario
-        from velcro_eval.placement import episode_tips, fit_placement
+        from velcro_eval.placement import episode_tips, fit_placement, fit_vertical_placement
 
         folder = config_dir()
 
         def files(own: str) -> List[str]:
             return [str(folder / GEOMETRY_FILE), str(folder / own)] + list(extra)
 
+        if placement not in PLACEMENTS:
+            raise ValueError(f'placement must be one of {PLACEMENTS}, got {placement!r}')
+        plane = {}                   # 'params': the strap plane of the parameter files
         if placement == 'fit':
             origin, rpy, _ = fit_placement(episode_tips(make_scenario(shape, seed, index), seed,
                                                         shape, index))
             plane = {'plane_origin': list(origin), 'plane_rpy': list(rpy)}
-        elif placement == 'params':
-            plane = {}               # the strap plane of the parameter files
-        else:
-            raise ValueError(f"placement must be 'fit' or 'params', got {placement!r}")
+        elif placement == 'vertical':
+            sim = _load(SimNodeConfig, files('sim.yaml'), 'velcro_sim', shape=shape, seed=seed,
+                        index=index)
+            origin, rpy, reached = fit_vertical_placement(
+                episode_tips(make_scenario(shape, seed, index), seed, shape, index),
+                _load(GeometryConfig, files('sim.yaml'), 'velcro_sim'),
+                rpy_matrix(sim.tool_rotation_rpy))
+            if reached < 1.0:
+                raise ValueError(f'no vertical placement reaches {shape} {index} of seed {seed} '
+                                 f'({100 * reached:.0f} % of its path)')
+            plane = {'plane_origin': list(origin), 'plane_rpy': list(rpy)}
         self.geometry = _load(GeometryConfig, files('sim.yaml'), 'velcro_sim', **plane)
         self.sim_config = _load(SimNodeConfig, files('sim.yaml'), 'velcro_sim', shape=shape,
                                 seed=seed, index=index)
@@ -296,9 +310,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--delay', type=int, default=2, help='command delay [control cycles]')
     p.add_argument('--overhead', type=float, default=0.03,
                    help='hold between an estimate and the next primitive [s]')
-    p.add_argument('--placement', choices=('fit', 'params'), default='fit',
-                   help="the strap plane: 'fit' places it in the UR5's reach per "
-                   "configuration (velcro_eval.placement); 'params': the parameter files' "
+    p.add_argument('--placement', choices=PLACEMENTS, default='fit',
+                   help="the strap plane: 'fit' places a horizontal one in the UR5's reach "
+                   "per configuration (velcro_eval.placement), 'vertical' a vertical one "
+                   "(the sim's tool_rotation_rpy held); 'params': the parameter files' "
                    'plane_origin / plane_rpy')
     p.add_argument('--strap-length', type=float, default=None, metavar='M',
                    help="the strap length the planner is told [m] (default: the scenario's; "

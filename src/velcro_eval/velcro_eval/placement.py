@@ -86,6 +86,92 @@ def fit_placement(tips: np.ndarray, ring: Tuple[float, float] = RING, height: fl
             margin)
 
 
+def matrix_rpy(rotation: np.ndarray) -> Tuple[float, float, float]:
+    """Return the fixed-axis (roll, pitch, yaw) of a rotation matrix (``geometry.rpy_matrix``)."""
+    r = np.asarray(rotation, dtype=float)
+    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
+    if abs(r[2, 0]) < 1.0 - 1e-9:
+        return (math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0]))
+    return (math.atan2(-r[1, 2], r[1, 1]), pitch, 0.0)      # gimbal lock: yaw folded into roll
+
+
+def fit_vertical_placement(tips: np.ndarray, geometry, tool_rotation_plane=None,
+                           samples: int = 60) -> Tuple[Tuple[float, float, float],
+                                                       Tuple[float, float, float], float]:
+    """
+    Return (plane_origin, plane_rpy, reached) for a vertical strap plane the arm reaches.
+
+    The plane stands in front of the arm, facing its base axis at a distance
+    ``rho``, its x axis (the strap) turned by ``gamma`` within the plane; the
+    tips' bounding-box centre sits at height ``h`` above the base.  Every
+    candidate of a small grid is checked with the IK (the tool held at
+    ``tool_rotation_plane`` relative to the plane, default
+    ``ik.DEFAULT_TOOL_ROTATION``: the tool axis normal to the plane) on
+    ``samples`` tips along the path, warm-started from tip to tip;
+    ``reached`` is the fraction of them solved (1.0: all), the best first.
+    """
+    from velcro_controller.ik import (_SEED_POSTURES, DEFAULT_TOOL_ROTATION, IKSolver)
+    from velcro_estimator.arm_kinematics import ArmModel
+    from velcro_estimator.geometry import rpy_matrix
+
+    tips = np.asarray(tips, dtype=float)
+    if tips.ndim != 2 or tips.shape[1] != 2 or not np.all(np.isfinite(tips)):
+        raise ValueError('tips must be a finite (K, 2) array')
+    rel = DEFAULT_TOOL_ROTATION if tool_rotation_plane is None else \
+        np.asarray(tool_rotation_plane, dtype=float)
+    arm = ArmModel(geometry)
+    solver = IKSolver(arm)
+    path = tips[np.linspace(0, len(tips) - 1, max(2, int(samples))).astype(int)]
+    centre = 0.5 * (tips.min(axis=0) + tips.max(axis=0))
+    best = (-1.0, None, None)
+    for gamma in np.radians(np.arange(0.0, 360.0, 45.0)):
+        for rho in (0.25, 0.35, 0.45, 0.55):
+            for height in (-0.2, 0.0, 0.2, 0.4):
+                # Facing the base from +y: the plane's normal z points along -y (into the
+                # plane, away from the arm with the default tool), its y up after gamma = 0.
+                rotation = rpy_matrix((math.pi / 2, 0.0, math.pi)) @ rpy_matrix((0.0, 0.0, gamma))
+                origin = np.array([0.0, rho, height]) - rotation[:, :2] @ centre
+                points = origin + path @ rotation[:, :2].T
+                tool = rotation @ rel
+                reached = _walk(solver, arm, points, tool, _SEED_POSTURES)
+                if reached > best[0]:
+                    best = (reached, origin, rotation)
+                if reached >= 1.0:
+                    break
+            if best[0] >= 1.0:
+                break
+        if best[0] >= 1.0:
+            break
+    reached, origin, rotation = best
+    return (tuple(float(v) for v in origin), matrix_rpy(rotation), float(reached))
+
+
+def _walk(solver, arm, points: np.ndarray, tool: np.ndarray, postures) -> float:
+    """Return the fraction of ``points`` (base frame) the IK reaches, walking from the first."""
+    q = None
+    pan = math.atan2(points[0, 1], points[0, 0])
+    for posture in postures:
+        for offset in (math.pi / 2, -math.pi / 2, 0.0, math.pi):
+            q0 = np.zeros(arm.dof)
+            q0[:min(arm.dof, len(posture))] = posture[:arm.dof]
+            q0[0] = wrap_angle(pan + offset)
+            res = solver.solve(points[0], tool, q0, max_iterations=200)
+            if res.success:
+                q = res.q
+                break
+        if q is not None:
+            break
+    if q is None:
+        return 0.0
+    solved = 1
+    for point in points[1:]:
+        res = solver.solve(point, tool, q, max_iterations=100)
+        if not res.success:
+            break
+        q, solved = res.q, solved + 1
+    return solved / len(points)
+
+
 def configuration_placement(scenario_file: str, name: str, shape: str, seed: int,
                             index: int):
     """
