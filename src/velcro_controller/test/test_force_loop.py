@@ -825,3 +825,20 @@ def test_the_strap_stiffness_is_identified_from_a_guess_ten_times_off(ea, guess)
     rig = Rig(ea=ea, config=ForceLoopConfig(strap_ea=guess, identify_stiffness=False))
     _pretension(rig)
     assert rig.loop.strap_ea == guess
+
+
+def test_a_rotation_the_joints_cannot_follow_is_slowed_not_distorted():
+    # At 0.08 rad/s the wrist cannot turn the tip about the hinge at the tip-space limits:
+    # a joint command limited behind its IK target cuts the arc, and the strap went slack
+    # in 94 % of the cycles (16 N peaks at 0.15 rad/s).  The trajectory's clock waits for
+    # the joints instead: the same arc, later, taut.
+    rig = Rig(ea=4000.0, config=ForceLoopConfig(strap_ea=4000.0, joint_velocity_limit=0.08))
+    _pretension(rig)
+    count = len(rig.tensions)
+    result = rig.run(Goal(NON_PEELING, delta_phi=math.radians(40.0),
+                          hinge=tuple(rig.strap.hinge)))
+    tensions = np.array(rig.tensions[count:])
+    assert result.success and result.taut_fraction >= 0.95
+    assert tensions.max() < 5.0
+    end = result.tip[:2] - rig.strap.hinge
+    assert math.degrees(math.atan2(end[1], end[0])) == pytest.approx(90.0 + 40.0, abs=1.0)

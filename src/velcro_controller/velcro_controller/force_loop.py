@@ -31,7 +31,10 @@ peel force of the previous peel; during a peel the correction only pulls out
 (tension rises to the peel force by itself).
 The tip goes through the warm-started IK (:mod:`velcro_controller.ik`, tool
 orientation held from the pretension's start) and the joint command is
-limited in velocity and acceleration.  The trajectories, the integrators and
+limited in velocity and acceleration; a trajectory's clock waits while that
+limited command trails its IK target (a posture near a singularity needs more
+than the joint limit for the tip's speed), so the tip keeps to its path.  The
+trajectories, the integrators and
 the joint limits all advance one control period per cycle: a loop starved of
 CPU (cycles coming late) moves slower in wall time, never ahead of its own
 regulation.
@@ -86,6 +89,9 @@ STALE_GRACE = 2.0
 LET_GO = 0.5
 #: Over this fraction of the force limit, a peel's clock goes by the predicted tension.
 PREDICT_ABOVE = 0.5
+#: A trajectory's clock stops while the joint command trails its IK target by this many
+#: cycles at the joint velocity limit (it slows from one cycle on).
+JOINT_LAG_STOP = 3.0
 IDLE, TARE, PRETENSIONING, EXECUTING, RETENSIONING, RELIEVING = (
     'idle', 'tare', 'pretension', 'execute', 'retension', 'relieve')
 
@@ -996,7 +1002,7 @@ class ForceLoop:
         if tension > PREDICT_ABOVE * limit:
             tension = self._predicted_tension()
         _, speed, _ = self._traj.path_state(self._clock)
-        self._clock += self._limit_feed(tension, speed) * self.config.dt
+        self._clock += self._limit_feed(tension, speed) * self._joint_feed() * self.config.dt
         return self._clock
 
     def _rotation_clock(self) -> float:
@@ -1020,8 +1026,26 @@ class ForceLoop:
             stretching = speed * float(np.dot(ahead, out)) / norm if norm > 0.0 else 0.0
             if stretching > 1e-9:
                 feed = self._limit_feed(self._predicted_tension(), stretching)
-        self._clock += feed * self.config.dt
+        self._clock += feed * self._joint_feed() * self.config.dt
         return self._clock
+
+    def _joint_feed(self) -> float:
+        """
+        Return the clock rate (0-1) at which the joint command keeps up with the IK.
+
+        The trajectories are planned at the tip; near a singular posture (the
+        tool axis lying in the strap plane, a stretched wrist) the same tip speed
+        needs joint rates over ``joint_velocity_limit``, the limited command falls
+        behind the path and the tip leaves it (a rotation about the hinge cuts
+        the corner and the strap goes slack).  So the clock slows as the command
+        trails its IK target by over one cycle at the limit, and stops at
+        ``JOINT_LAG_STOP`` cycles: the path is followed, only later.
+        """
+        if self._q_cmd is None or self._q_target is None:
+            return 1.0
+        step = self.config.joint_velocity_limit * self.config.dt
+        behind = float(np.max(np.abs(self._q_target - self._q_cmd))) / step
+        return min(max((JOINT_LAG_STOP - behind) / (JOINT_LAG_STOP - 1.0), 0.0), 1.0)
 
     def _limit_feed(self, tension: float, speed: float) -> float:
         """
