@@ -21,7 +21,8 @@ class PlannerNodeConfig:
                                     low=0.05, high=600.0)
     cloud_wait: float = param(0.5, 'extra wait for the matching particle cloud when the guard '
                               'is on (its only reader) [s]', low=0.0, high=10.0)
-    max_steps: int = param(600, 'actions before an episode fails with max_steps', low=1,
+    max_steps: int = param(1200, 'actions before an episode fails with max_steps (a soft '
+                           'strap needs more: each peel first stretches it)', low=1,
                            high=100000)
     max_slack_steps: int = param(3, 'slack primitives in a row that fail an episode', low=1,
                                  high=1000)
