@@ -323,28 +323,14 @@ def config_file(name: str) -> Path:
                             'VELCRO_CONFIG_DIR to the repository config/ folder')
 
 
-def merged_params(files: Sequence[str], node: str = NODE) -> Dict[str, Any]:
-    """Return the flat parameters of ``node`` over ``files`` (later wins, as --params-file)."""
-    values: Dict[str, Any] = {}
-    for path in files:
-        try:
-            values.update(params.read_params_file(str(path), [node]))
-        except ValueError as err:
-            if 'no section' not in str(err):
-                raise
-    return values
-
-
 def load_config(cls, files: Sequence[str], node: str = NODE):
     """Return ``cls`` as ``node`` reads it from ``files`` (keys of other configs skipped)."""
-    values = merged_params(files, node)
-    names = set(params.to_params(cls()))
-    return params.from_params(cls, {k: v for k, v in values.items() if k in names})
+    return params.load_files(cls, files, node)
 
 
 def initial_joints(files: Sequence[str]) -> Optional[np.ndarray]:
     """Return ``initial_joints`` of the files when they set ``use_initial_joints`` (the sim's)."""
-    values = merged_params(files, 'velcro_sim')
+    values = params.read_params_files(files, 'velcro_sim')
     if values.get('use_initial_joints') is True and 'initial_joints' in values:
         return np.asarray(values['initial_joints'], dtype=float)
     return None

@@ -103,3 +103,21 @@ def test_check_ranges_stores_int_and_float():
     assert type(config.count) is int and config.count == 4
     assert Ranged(name=None).name is None
     assert Ranged(gain=1e300).gain == 1e300
+
+
+def test_load_files_merges_later_wins_and_skips_files_without_the_node(tmp_path):
+    from velcro_estimator.params import load_files, read_params_files
+    from velcro_estimator.geometry import GeometryConfig
+
+    first = tmp_path / 'a.yaml'
+    first.write_text('/**:\n  ros__parameters:\n    initial_peeled: 0.12\n'
+                     '    force_sign: -1.0\n    not_a_geometry_key: 3\n')
+    other = tmp_path / 'b.yaml'
+    other.write_text('someone_else:\n  ros__parameters:\n    initial_peeled: 0.5\n')
+    last = tmp_path / 'c.yaml'
+    last.write_text('velcro_sim:\n  ros__parameters:\n    initial_peeled: 0.15\n')
+    files = [str(first), str(other), str(last)]
+    assert read_params_files(files, 'velcro_sim')['initial_peeled'] == 0.15
+    geometry = load_files(GeometryConfig, files, 'velcro_sim', force_sign=1.0)
+    assert geometry.initial_peeled == 0.15 and geometry.force_sign == 1.0
+    assert load_files(GeometryConfig, files[:2], 'velcro_sim').force_sign == -1.0

@@ -233,6 +233,26 @@ def read_params_file(path: str, node_names: Sequence[str]) -> Dict[str, Any]:
     return out
 
 
+def read_params_files(paths: Sequence[str], node: str) -> Dict[str, Any]:
+    """Return ``node``'s flat parameters over ``paths`` (later wins, as --params-file)."""
+    values: Dict[str, Any] = {}
+    for path in paths:
+        try:
+            values.update(read_params_file(str(path), [node]))
+        except ValueError as err:
+            if 'no section' not in str(err):
+                raise
+    return values
+
+
+def load_files(cls, paths: Sequence[str], node: str, **fixed):
+    """Return ``cls`` as ``node`` reads it from ``paths``, ``fixed`` over them; others skipped."""
+    values = read_params_files(paths, node)
+    values.update(fixed)
+    names = set(to_params(cls()))
+    return from_params(cls, {k: v for k, v in values.items() if k in names})
+
+
 def load(cls, path: str, node_names: Iterable[str], only_known: bool = True):
     """Read ``cls`` from a parameter file; keys of other configs (in ``/**``) are skipped."""
     values = read_params_file(path, tuple(node_names))

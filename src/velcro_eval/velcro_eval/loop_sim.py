@@ -56,18 +56,7 @@ class EpisodeTimeout(RuntimeError):
     """A primitive or a dwell ran past its simulated time limit."""
 
 
-def _load(cls, files: Sequence[str], node: str, **fixed):
-    """Load ``cls`` as ``node`` reads it from ``files`` (later files win, as --params-file)."""
-    values: Dict[str, Any] = {}
-    for path in files:
-        try:
-            values.update(params.read_params_file(path, [node]))
-        except ValueError as err:
-            if 'no section' not in str(err):
-                raise
-    names = set(params.to_params(cls()))
-    values.update(fixed)
-    return params.from_params(cls, {k: v for k, v in values.items() if k in names})
+_load = params.load_files
 
 
 class GraphSim:
